@@ -1,0 +1,2 @@
+//! The `uvlm` command-line program (to be written).
+fn main() {}

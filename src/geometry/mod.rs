@@ -1,0 +1,1 @@
+//! Aircraft file (TOML) and airfoils (to be written).

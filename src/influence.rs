@@ -1,0 +1,1 @@
+//! (to be written: see src/lib.rs for the layering)

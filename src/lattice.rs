@@ -1,0 +1,95 @@
+//! The vortex-ring lattice on the mean camber surface (thesis 3.2.3, 3.2.4).
+//!
+//! This module is the contract between the geometry (which builds it) and the solver
+//! (which reads it). All points are in aircraft axes: x aft, y right, z up.
+//!
+//! A lattice is a list of *panels* grouped in chordwise *strips* (leading edge to
+//! trailing edge). Panel corner points are exact copies where panels touch (inside a
+//! partition, across partition boundaries and at the symmetry plane), so the vortex
+//! rings built from them close without leaks. Vortex rings are derived by the solver:
+//! leading segment at the panel quarter chord, trailing segment at the next panel's
+//! quarter chord, collocation point at three quarters (thesis 3.2.3).
+
+use crate::Vec3;
+use serde::{Deserialize, Serialize};
+use std::ops::Range;
+
+/// Reference quantities for coefficients and moments.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Reference {
+    /// S_ref [m^2]
+    pub area: f64,
+    /// c_ref, mean aerodynamic chord [m]
+    pub chord: f64,
+    /// b_ref [m]
+    pub span: f64,
+    /// Moment reference point, aircraft axes [m]
+    pub point: Vec3,
+}
+
+/// One panel of the lattice, undeflected.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Panel {
+    /// Corner points on the camber surface: `[front_a, front_b, back_b, back_a]`,
+    /// where a -> b runs in the strip sequence direction of its wing (from the left
+    /// tip towards the right tip on a horizontal wing; upwards on a fin built with
+    /// positive dihedral), so that `(c[2]-c[0]) x (c[1]-c[3])` is the upward normal
+    /// (+z for a horizontal panel, -y for a vertical fin on the right).
+    pub corners: [Vec3; 4],
+    /// Index of the strip this panel belongs to.
+    pub strip: usize,
+    /// Chordwise index inside the strip, 0 at the leading edge.
+    pub row: usize,
+    /// Present on control-surface panels.
+    pub hinge: Option<Hinge>,
+}
+
+/// How a control-surface panel moves with its control input.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Hinge {
+    /// Index into [`Lattice::controls`].
+    pub control: usize,
+    /// A point on the hinge line [m].
+    pub origin: Vec3,
+    /// Unit vector along the hinge line, oriented so that a positive rotation
+    /// (right-hand rule) by `gain * delta` gives this panel the deflection the sign
+    /// convention asks for (trailing edge down; right-hand one down on an
+    /// antisymmetric surface; trailing edge left, -y, on a vertical surface).
+    pub axis: Vec3,
+    /// +1, or -1 on the mirrored side of an antisymmetric surface.
+    pub gain: f64,
+}
+
+/// A chordwise column of panels.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Strip {
+    /// Contiguous panel indices, leading edge first, trailing-edge panel last.
+    pub panels: Range<usize>,
+    /// Index into [`Lattice::wings`].
+    pub wing: usize,
+}
+
+/// A control surface: one FMU input `delta_<name>` drives all its panels.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Control {
+    pub name: String,
+}
+
+/// A lifting surface (both halves of a symmetric wing are one wing).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Wing {
+    pub name: String,
+    /// Contiguous strip indices in spanwise order.
+    pub strips: Range<usize>,
+}
+
+/// The whole lattice of an aircraft.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Lattice {
+    pub name: String,
+    pub reference: Reference,
+    pub panels: Vec<Panel>,
+    pub strips: Vec<Strip>,
+    pub wings: Vec<Wing>,
+    pub controls: Vec<Control>,
+}
