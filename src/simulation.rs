@@ -84,3 +84,73 @@ pub struct Loads {
     /// Airspeed [m/s].
     pub airspeed: f64,
 }
+
+impl Inputs {
+    /// All inputs zero (no motion, no wind, controls neutral).
+    pub fn at_rest(n_controls: usize) -> Inputs {
+        Inputs {
+            velocity: [0.0; 3],
+            rates: [0.0; 3],
+            attitude: [0.0; 3],
+            deflections: vec![0.0; n_controls],
+            wind_ned: [0.0; 3],
+        }
+    }
+}
+
+/// The whole state of one unsteady simulation: a plain value (Clone, serde), no
+/// global state, so an FMU instance can save, restore and serialise it.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Simulation {
+    // SKELETON: the solver replaces this with its state.
+    lattice: crate::lattice::Lattice,
+    settings: Settings,
+    inputs: Inputs,
+}
+
+// SKELETON: signatures are the contract; the solver writes the bodies.
+impl Simulation {
+    /// Build a simulation of `lattice` with `settings` (checked: finite, positive
+    /// density, non-negative core factors, ...). Inputs start at rest.
+    pub fn new(lattice: crate::lattice::Lattice, settings: Settings) -> crate::error::Result<Self> {
+        let n = lattice.controls.len();
+        Ok(Simulation { lattice, settings, inputs: Inputs::at_rest(n) })
+    }
+    pub fn lattice(&self) -> &crate::lattice::Lattice {
+        &self.lattice
+    }
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+    /// Set the inputs held over the next step. Rejects non-finite values and a wrong
+    /// number of deflections with `Error::Value` naming the input.
+    pub fn set_inputs(&mut self, inputs: &Inputs) -> crate::error::Result<()> {
+        self.inputs = inputs.clone();
+        Ok(())
+    }
+    pub fn inputs(&self) -> &Inputs {
+        &self.inputs
+    }
+    /// Solve at the current time for the current inputs (steady start or impulsive
+    /// start per the settings) and return the loads; call once before `step`.
+    pub fn initialize(&mut self) -> crate::error::Result<Loads> {
+        todo!("solver")
+    }
+    /// Advance by `dt` > 0 holding the inputs: move, shed one wake row, solve, loads
+    /// at t + dt. Non-finite results are an `Error::Solver`, never returned as loads.
+    pub fn step(&mut self, _dt: f64) -> crate::error::Result<Loads> {
+        todo!("solver")
+    }
+    /// Loads of the last solve.
+    pub fn loads(&self) -> &Loads {
+        todo!("solver")
+    }
+    /// Simulated time [s] since `initialize`.
+    pub fn time(&self) -> f64 {
+        todo!("solver")
+    }
+    /// Number of wake vortex rings currently held.
+    pub fn wake_panels(&self) -> usize {
+        todo!("solver")
+    }
+}
