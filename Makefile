@@ -1,6 +1,45 @@
-# Two commands for users: `make demo` and `make test` (see README.md).
-.PHONY: test demo
-test:
-	cargo test --workspace --release
-demo:
-	@echo "make demo: not yet built"; exit 1
+# The README's two commands: `make demo` and `make test`.
+# Every install step happens here (Debian packages, the Python venv), so a fresh
+# machine needs nothing else.
+
+AIRCRAFT ?= aircraft/transport.toml
+FMU      ?= target/fmu/transport.fmu
+VENV     := .venv
+PY       := $(VENV)/bin/python
+CARGO    ?= cargo
+
+.PHONY: test demo fmu deps venv rust-test py-test bench bench-peer clean
+
+## Debian packages: bindgen (used by the fmi crates) needs libclang.
+deps:
+	@dpkg -s libclang-dev >/dev/null 2>&1 || { \
+	  echo "installing libclang-dev (needed by bindgen)"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libclang-dev >/dev/null; }
+
+## Python venv with fmpy, libcosimpy, fmu-manipulation-toolbox from PyPI.
+venv: $(VENV)/.installed
+$(VENV)/.installed: tests/python/requirements.txt
+	python3 -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -r tests/python/requirements.txt
+	touch $@
+
+## The FMU of the default aircraft (and the uvlm command line).
+fmu: deps
+	$(CARGO) build --release --workspace --bins --lib
+	$(CARGO) run --release -q -p fmu-build -- --aircraft $(AIRCRAFT) --output $(FMU)
+
+rust-test: deps
+	$(CARGO) test --workspace --release
+
+py-test: fmu venv
+	$(PY) -m pytest -q tests/python
+
+test: rust-test py-test
+
+demo: fmu venv
+	$(PY) examples/demo.py $(FMU)
+
+clean:
+	$(CARGO) clean
+	rm -rf $(VENV) out
