@@ -93,3 +93,60 @@ pub struct Lattice {
     pub wings: Vec<Wing>,
     pub controls: Vec<Control>,
 }
+
+impl Panel {
+    /// Vector area `(c2-c0) x (c1-c3) / 2`: its direction is the upward normal, its
+    /// length the area of the (possibly non-planar) quadrilateral projected on the plane
+    /// normal to it.
+    pub fn area_vector(&self) -> Vec3 {
+        let c = &self.corners;
+        (c[2] - c[0]).cross(&(c[1] - c[3])) * 0.5
+    }
+
+    /// Panel area [m^2] (see [`Panel::area_vector`]).
+    pub fn area(&self) -> f64 {
+        self.area_vector().norm()
+    }
+
+    /// Unit upward normal (see [`Panel::area_vector`]).
+    pub fn normal(&self) -> Vec3 {
+        self.area_vector().normalize()
+    }
+}
+
+/// Rotation of `p` by `angle` about the line through `origin` along the unit vector
+/// `axis` (Rodrigues' formula, right-hand rule).
+pub fn rotate_about(p: &Vec3, origin: &Vec3, axis: &Vec3, angle: f64) -> Vec3 {
+    let r = p - origin;
+    let (s, c) = angle.sin_cos();
+    origin + r * c + axis.cross(&r) * s + axis * (axis.dot(&r) * (1.0 - c))
+}
+
+impl Lattice {
+    /// Corners of panel `panel` with the control surfaces deflected: `deflections[i]` is
+    /// the deflection [rad] of `controls[i]` (missing entries count as zero). A
+    /// control-surface panel rotates by `gain * delta` about its hinge (Rodrigues'
+    /// formula); other panels are returned unchanged. The front corners of the first
+    /// control panel of a strip lie on the hinge and are kept exactly, so the flap stays
+    /// attached to the fixed part bitwise.
+    pub fn deflected_corners(&self, panel: usize, deflections: &[f64]) -> [Vec3; 4] {
+        let p = &self.panels[panel];
+        let Some(h) = &p.hinge else {
+            return p.corners;
+        };
+        let delta = deflections.get(h.control).copied().unwrap_or(0.0);
+        if delta == 0.0 {
+            return p.corners;
+        }
+        let first_flap_row =
+            panel == self.strips[p.strip].panels.start || self.panels[panel - 1].hinge.is_none();
+        let angle = h.gain * delta;
+        let mut out = p.corners;
+        for (i, c) in out.iter_mut().enumerate() {
+            if !(first_flap_row && i < 2) {
+                *c = rotate_about(c, &h.origin, &h.axis, angle);
+            }
+        }
+        out
+    }
+}

@@ -1,1 +1,18 @@
-//! Aircraft file (TOML) and airfoils (to be written).
+//! Aircraft geometry: the aircraft file (TOML, issue 2), airfoil camber lines (thesis
+//! 3.2.4) and the construction of the vortex-ring lattice from wing partitions (thesis
+//! 3.2.2, Eq. 3.1-3.6).
+//!
+//! ```no_run
+//! use uvlm::geometry::Aircraft;
+//! let aircraft = Aircraft::from_file(std::path::Path::new("aircraft/rect_ar4.toml"))?;
+//! let lattice = aircraft.lattice()?;
+//! # Ok::<(), uvlm::error::Error>(())
+//! ```
+
+pub mod aircraft;
+pub mod airfoil;
+mod build;
+mod source;
+
+pub use aircraft::{Aircraft, Spacing, DEFAULT_SPEED, MAX_PANELS};
+pub use airfoil::Camber;

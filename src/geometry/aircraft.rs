@@ -1,0 +1,405 @@
+//! The aircraft file (TOML, issue 2 "Aircraft file"): serde model, validation and the
+//! public [`Aircraft`] handle.
+//!
+//! Wings are made of partitions as in Tornado and the thesis (3.2.1-3.2.4). Every number
+//! is checked after parsing (finite, in range, no partition folding back over itself),
+//! and every error is one line naming the file, the key and the line.
+
+use super::airfoil::{parse_spec, AirfoilSpec, Camber};
+use super::build;
+use super::source::{KeyPath, Source};
+use crate::error::{Error, Result};
+use crate::lattice::Lattice;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// Nominal airspeed when the file has no `speed` key [m/s].
+pub const DEFAULT_SPEED: f64 = 30.0;
+
+/// Upper bound on the number of panels of an aircraft: the dense influence matrix of
+/// 10 000 panels already takes 800 MB, so larger counts are almost surely typing errors
+/// and are refused before any memory is allocated for them.
+pub const MAX_PANELS: usize = 10_000;
+
+/// Spacing of panel edges along the chord or the span.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Spacing {
+    /// Equal panels.
+    #[default]
+    Linear,
+    /// `(1 - cos(pi t)) / 2`: dense at both ends.
+    Cosine,
+    /// `sin(pi t / 2)`: dense at the outer end (the tip for spanwise spacing).
+    Halfsine,
+}
+
+impl Spacing {
+    /// `n + 1` edge positions from exactly 0 to exactly 1.
+    pub fn points(self, n: usize) -> Vec<f64> {
+        (0..=n)
+            .map(|i| {
+                if i == 0 {
+                    0.0
+                } else if i == n {
+                    1.0
+                } else {
+                    let t = i as f64 / n as f64;
+                    match self {
+                        Spacing::Linear => t,
+                        Spacing::Cosine => 0.5 * (1.0 - (std::f64::consts::PI * t).cos()),
+                        Spacing::Halfsine => (std::f64::consts::FRAC_PI_2 * t).sin(),
+                    }
+                }
+            })
+            .collect()
+    }
+}
+
+fn default_taper() -> f64 {
+    1.0
+}
+fn default_airfoil() -> String {
+    "flat".to_string()
+}
+
+/// The whole file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct AircraftFile {
+    pub name: String,
+    /// Nominal airspeed [m/s].
+    pub speed: Option<f64>,
+    pub reference: Option<ReferenceFile>,
+    #[serde(default)]
+    pub wing: Vec<WingFile>,
+}
+
+/// `[reference]`: S_ref, c_ref, b_ref and the moment reference point.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct ReferenceFile {
+    pub area: f64,
+    pub chord: f64,
+    pub span: f64,
+    pub point: [f64; 3],
+}
+
+/// `[[wing]]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct WingFile {
+    pub name: String,
+    /// Mirrored about y = 0 (default false: a wing is built as written, like a fin).
+    #[serde(default)]
+    pub symmetric: bool,
+    /// Leading edge of the root chord (before the incidence rotation) [m].
+    #[serde(default)]
+    pub apex: [f64; 3],
+    pub root_chord: f64,
+    /// Root incidence [deg], leading edge up, about the root quarter chord.
+    #[serde(default)]
+    pub incidence: f64,
+    #[serde(default = "default_airfoil")]
+    pub root_airfoil: String,
+    pub chordwise_panels: usize,
+    #[serde(default)]
+    pub chordwise_spacing: Spacing,
+    #[serde(default)]
+    pub partition: Vec<PartitionFile>,
+}
+
+/// `[[wing.partition]]`, root to tip.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct PartitionFile {
+    /// Length in the partition's own plane, perpendicular to x [m].
+    pub span: f64,
+    #[serde(default = "default_taper")]
+    pub taper: f64,
+    /// Quarter-chord sweep [deg].
+    #[serde(default)]
+    pub sweep: f64,
+    /// Dihedral [deg] (absolute, not relative to the previous partition).
+    #[serde(default)]
+    pub dihedral: f64,
+    /// Tip incidence relative to the partition root [deg], leading edge up.
+    #[serde(default)]
+    pub twist: f64,
+    /// Defaults to the partition's root airfoil.
+    pub tip_airfoil: Option<String>,
+    pub spanwise_panels: usize,
+    #[serde(default)]
+    pub spanwise_spacing: Spacing,
+    pub control: Option<ControlFile>,
+}
+
+/// `[wing.partition.control]`: a trailing-edge control surface over the whole partition.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct ControlFile {
+    pub name: String,
+    pub chord_fraction: f64,
+    pub chordwise_panels: usize,
+    #[serde(default)]
+    pub antisymmetric: bool,
+}
+
+/// A validated aircraft: the file model plus the camber lines of its airfoils.
+#[derive(Debug, Clone)]
+pub struct Aircraft {
+    pub(crate) file: AircraftFile,
+    /// Camber lines per wing: root first, then each partition's tip.
+    pub(crate) cambers: Vec<Vec<Camber>>,
+    resources: Vec<PathBuf>,
+    label: String,
+}
+
+impl Aircraft {
+    /// Reads and validates an aircraft file; airfoil files are relative to its folder.
+    pub fn from_file(path: &Path) -> Result<Aircraft> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Error::Input(format!("{}: cannot read: {e}", path.display())))?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        Aircraft::from_str(&text, base, &path.display().to_string())
+    }
+
+    /// Parses and validates aircraft text; `base_dir` resolves airfoil files and `label`
+    /// names the source in error messages.
+    #[allow(clippy::should_implement_trait)]
+    pub fn from_str(text: &str, base_dir: &Path, label: &str) -> Result<Aircraft> {
+        let src = Source::parse(text, label).map_err(Error::Input)?;
+        let file: AircraftFile = toml::from_str(text)
+            .map_err(|e| Error::Input(src.message_at(e.span(), None, e.message())))?;
+        validate(&file, &src).map_err(Error::Geometry)?;
+        let mut cambers = Vec::with_capacity(file.wing.len());
+        let mut resources: Vec<PathBuf> = Vec::new();
+        for (wi, w) in file.wing.iter().enumerate() {
+            let wp = KeyPath::default().key("wing").index(wi);
+            let mut list = Vec::with_capacity(w.partition.len() + 1);
+            let mut current = (w.root_airfoil.clone(), wp.key("root_airfoil"));
+            let mut keys = vec![current.clone()];
+            for (pi, p) in w.partition.iter().enumerate() {
+                if let Some(t) = &p.tip_airfoil {
+                    current = (t.clone(), wp.key("partition").index(pi).key("tip_airfoil"));
+                }
+                keys.push(current.clone());
+            }
+            for (name, path) in keys {
+                let spec =
+                    parse_spec(&name).map_err(|e| Error::Input(src.message_for(&path, &e)))?;
+                let camber = spec
+                    .camber(base_dir)
+                    .map_err(|e| Error::Input(src.message_for(&path, &e)))?;
+                if let AirfoilSpec::File(f) = spec {
+                    let f = PathBuf::from(f);
+                    if !resources.contains(&f) {
+                        resources.push(f);
+                    }
+                }
+                list.push(camber);
+            }
+            cambers.push(list);
+        }
+        Ok(Aircraft {
+            file,
+            cambers,
+            resources,
+            label: label.to_string(),
+        })
+    }
+
+    /// The vortex-ring lattice (thesis 3.2.2-3.2.4); see [`super::build`].
+    pub fn lattice(&self) -> Result<Lattice> {
+        build::lattice(self).map_err(|e| Error::Geometry(format!("{}: {e}", self.label)))
+    }
+
+    /// The aircraft's `name`.
+    pub fn name(&self) -> &str {
+        &self.file.name
+    }
+
+    /// Nominal airspeed [m/s]: the top-level `speed`, default [`DEFAULT_SPEED`].
+    pub fn speed(&self) -> f64 {
+        self.file.speed.unwrap_or(DEFAULT_SPEED)
+    }
+
+    /// Airfoil files the aircraft reads, as written in the file (relative to its folder).
+    pub fn resource_files(&self) -> Vec<PathBuf> {
+        self.resources.clone()
+    }
+
+    /// Control names in the order of [`Lattice::controls`] (first appearance in the file).
+    pub fn control_names(&self) -> Vec<String> {
+        let mut names: Vec<String> = Vec::new();
+        for w in &self.file.wing {
+            for p in &w.partition {
+                if let Some(c) = &p.control {
+                    if !names.contains(&c.name) {
+                        names.push(c.name.clone());
+                    }
+                }
+            }
+        }
+        names
+    }
+}
+
+/// Checks every value of the file; the error names the key and its line.
+fn validate(f: &AircraftFile, src: &Source<'_>) -> std::result::Result<(), String> {
+    let root = KeyPath::default();
+    let err = |path: &KeyPath, msg: String| Err(src.message_for(path, &msg));
+    let positive = |path: &KeyPath, v: f64, what: &str| -> std::result::Result<(), String> {
+        if !v.is_finite() || v <= 0.0 {
+            return err(
+                path,
+                format!("{what} must be a positive finite number (got {v})"),
+            );
+        }
+        Ok(())
+    };
+    let finite = |path: &KeyPath, v: f64| -> std::result::Result<(), String> {
+        if !v.is_finite() {
+            return err(path, format!("must be a finite number (got {v})"));
+        }
+        Ok(())
+    };
+    if f.name.trim().is_empty() {
+        return err(&root.key("name"), "the aircraft name is empty".into());
+    }
+    if let Some(s) = f.speed {
+        positive(&root.key("speed"), s, "the nominal airspeed")?;
+    }
+    if let Some(r) = &f.reference {
+        let rp = root.key("reference");
+        positive(&rp.key("area"), r.area, "the reference area")?;
+        positive(&rp.key("chord"), r.chord, "the reference chord")?;
+        positive(&rp.key("span"), r.span, "the reference span")?;
+        for (i, v) in r.point.iter().enumerate() {
+            finite(&rp.key("point").index(i), *v)?;
+        }
+    }
+    if f.wing.is_empty() {
+        return err(&root, "the aircraft has no [[wing]]".into());
+    }
+    let mut panels: usize = 0;
+    for (wi, w) in f.wing.iter().enumerate() {
+        let wp = root.key("wing").index(wi);
+        if w.name.trim().is_empty() {
+            return err(&wp.key("name"), "the wing name is empty".into());
+        }
+        for (i, v) in w.apex.iter().enumerate() {
+            finite(&wp.key("apex").index(i), *v)?;
+        }
+        positive(&wp.key("root_chord"), w.root_chord, "the root chord")?;
+        finite(&wp.key("incidence"), w.incidence)?;
+        if w.chordwise_panels == 0 {
+            return err(&wp.key("chordwise_panels"), "must be at least 1".into());
+        }
+        if w.partition.is_empty() {
+            return err(&wp, format!("wing '{}' has no [[wing.partition]]", w.name));
+        }
+        let mut incidence = w.incidence;
+        check_incidence(incidence).or_else(|m| err(&wp.key("incidence"), m))?;
+        for (pi, p) in w.partition.iter().enumerate() {
+            let pp = wp.key("partition").index(pi);
+            positive(&pp.key("span"), p.span, "the partition span")?;
+            positive(&pp.key("taper"), p.taper, "the taper ratio")?;
+            finite(&pp.key("sweep"), p.sweep)?;
+            finite(&pp.key("dihedral"), p.dihedral)?;
+            finite(&pp.key("twist"), p.twist)?;
+            if p.sweep.abs() >= 85.0 {
+                return err(
+                    &pp.key("sweep"),
+                    format!("|sweep| must be below 85 deg (got {}): the partition would fold along the flow", p.sweep),
+                );
+            }
+            if p.dihedral.abs() > 90.0 {
+                return err(
+                    &pp.key("dihedral"),
+                    format!("|dihedral| must not exceed 90 deg (got {}): the partition would fold back over itself", p.dihedral),
+                );
+            }
+            incidence += p.twist;
+            check_incidence(incidence).or_else(|m| err(&pp.key("twist"), m))?;
+            if p.spanwise_panels == 0 {
+                return err(&pp.key("spanwise_panels"), "must be at least 1".into());
+            }
+            let mut rows = w.chordwise_panels;
+            if let Some(c) = &p.control {
+                let cp = pp.key("control");
+                if c.name.trim().is_empty()
+                    || !c
+                        .name
+                        .chars()
+                        .all(|ch| ch.is_ascii_alphanumeric() || ch == '_')
+                {
+                    return err(
+                        &cp.key("name"),
+                        format!("control name '{}' must be non-empty letters, digits or '_' (it becomes the FMU input delta_<name>)", c.name),
+                    );
+                }
+                if !(c.chord_fraction > 0.0 && c.chord_fraction < 1.0) {
+                    return err(
+                        &cp.key("chord_fraction"),
+                        format!(
+                            "must lie strictly between 0 and 1 (got {})",
+                            c.chord_fraction
+                        ),
+                    );
+                }
+                if c.chordwise_panels == 0 {
+                    return err(&cp.key("chordwise_panels"), "must be at least 1".into());
+                }
+                rows = rows.saturating_add(c.chordwise_panels);
+            }
+            let count = rows
+                .saturating_mul(p.spanwise_panels)
+                .saturating_mul(if w.symmetric { 2 } else { 1 });
+            panels = panels.saturating_add(count);
+            if panels > MAX_PANELS {
+                return err(
+                    &pp.key("spanwise_panels"),
+                    format!("the aircraft would have more than {MAX_PANELS} panels"),
+                );
+            }
+        }
+        if w.symmetric {
+            check_symmetric_halves(w).or_else(|m| err(&wp, m))?;
+        }
+    }
+    Ok(())
+}
+
+/// The chord must not flip: local incidence (root incidence plus accumulated twist)
+/// strictly between -90 and 90 deg.
+fn check_incidence(deg: f64) -> std::result::Result<(), String> {
+    if deg.abs() >= 90.0 {
+        return Err(format!(
+            "the local incidence reaches {deg} deg: the chord would flip (|incidence| must stay below 90 deg)"
+        ));
+    }
+    Ok(())
+}
+
+/// A symmetric wing's right half must stay on its side of the symmetry plane (else the
+/// mirrored halves overlap): every section outboard of the root has y > 0.
+fn check_symmetric_halves(w: &WingFile) -> std::result::Result<(), String> {
+    if w.apex[1] < 0.0 {
+        return Err(format!(
+            "symmetric wing '{}' has its apex at y = {} < 0: the halves would overlap",
+            w.name, w.apex[1]
+        ));
+    }
+    let mut y = w.apex[1];
+    for (i, p) in w.partition.iter().enumerate() {
+        y += p.span * p.dihedral.to_radians().cos();
+        if y <= 1e-9 * p.span {
+            return Err(format!(
+                "symmetric wing '{}': partition {i} ends on the symmetry plane (dihedral {} deg): the mirrored halves would overlap",
+                w.name, p.dihedral
+            ));
+        }
+    }
+    Ok(())
+}
