@@ -114,3 +114,432 @@ fn unknown_key_names_key_and_line() {
     assert!(e.contains(&format!("bad.toml:{line}")), "{e}");
     assert_eq!(e.lines().count(), 1, "{e}");
 }
+
+/// A wing of one partition with optional extra keys in the wing and partition tables.
+fn wing(wing_extra: &str, part_extra: &str) -> String {
+    format!(
+        r#"name = "t"
+[[wing]]
+name = "w"
+root_chord = 1.0
+chordwise_panels = 4
+{wing_extra}
+[[wing.partition]]
+span = 2.0
+spanwise_panels = 3
+{part_extra}
+"#
+    )
+}
+
+#[test]
+fn right_fin_normal_points_to_minus_y() {
+    let text = wing("symmetric = false", "dihedral = 90").replace(
+        "[[wing]]",
+        "[reference]\narea = 2.0\nchord = 1.0\nspan = 2.0\npoint = [0.25, 0.0, 0.0]\n[[wing]]",
+    );
+    let lat = build(&text);
+    for p in &lat.panels {
+        assert!((p.normal() + Vec3::y()).norm() < 1e-12, "{}", p.normal());
+        assert!(p.corners[1].z > p.corners[0].z, "strips run upwards");
+    }
+}
+
+/// With a quarter-chord sweep, a taper and a dihedral the quarter-chord line of the tip
+/// lies where Eq. 3.5 puts it, and the projected area follows from the trapezoid.
+#[test]
+fn kinked_wing_geometry_and_shared_kink() {
+    let text = r#"name = "kink"
+[[wing]]
+name = "w"
+symmetric = true
+root_chord = 2.0
+chordwise_panels = 3
+chordwise_spacing = "cosine"
+[[wing.partition]]
+span = 1.0
+taper = 0.75
+sweep = 20.0
+dihedral = 10.0
+twist = -2.0
+spanwise_panels = 3
+spanwise_spacing = "cosine"
+[[wing.partition]]
+span = 2.0
+taper = 0.5
+sweep = 35.0
+dihedral = 5.0
+twist = -1.0
+spanwise_panels = 5
+spanwise_spacing = "halfsine"
+"#;
+    let lat = build(text);
+    let right: Vec<_> = lat.strips[lat.strips.len() / 2..].to_vec();
+    // consecutive strips share their edge bitwise, including the kink
+    for w in right.windows(2) {
+        for (a, b) in lat.panels[w[0].panels.clone()]
+            .iter()
+            .zip(&lat.panels[w[1].panels.clone()])
+        {
+            assert_eq!(bits(&a.corners[1]), bits(&b.corners[0]));
+            assert_eq!(bits(&a.corners[2]), bits(&b.corners[3]));
+        }
+    }
+    // tip quarter-chord point from the sweep and dihedral definitions
+    let tip = &lat.panels[right.last().unwrap().panels.clone()];
+    let (le, te) = (tip[0].corners[1], tip[tip.len() - 1].corners[2]);
+    let qc = le + (te - le) * 0.25;
+    let (s1, s2) = (20.0_f64.to_radians(), 35.0_f64.to_radians());
+    let (g1, g2) = (10.0_f64.to_radians(), 5.0_f64.to_radians());
+    let expect = Vec3::new(
+        0.5 + s1.tan() + 2.0 * s2.tan(),
+        g1.cos() + 2.0 * g2.cos(),
+        g1.sin() + 2.0 * g2.sin(),
+    );
+    assert!((qc - expect).norm() < 1e-12, "{qc} vs {expect}");
+    // tip chord 2 * 0.75 * 0.5 at incidence -3 deg: TE above the LE by c sin 3 deg
+    let c = (te - le).norm();
+    assert!((c - 0.75).abs() < 1e-12);
+    let n2 = Vec3::new(0.0, -g2.sin(), g2.cos());
+    assert!(((te - le).dot(&n2) / c - 3.0_f64.to_radians().sin()).abs() < 1e-12);
+    // halfsine spacing: the outermost strip is the narrowest of the outer partition
+    let widths: Vec<f64> = right[3..]
+        .iter()
+        .map(|s| {
+            let p = &lat.panels[s.panels.start];
+            (p.corners[1] - p.corners[0]).norm()
+        })
+        .collect();
+    assert!(widths.windows(2).all(|w| w[1] < w[0]), "{widths:?}");
+}
+
+#[test]
+fn panels_lie_on_the_naca_camber_surface() {
+    let lat = build(&wing("root_airfoil = \"NACA2412\"", ""));
+    let (m, p) = (0.02, 0.4);
+    let zc = |x: f64| {
+        if x < p {
+            m / (p * p) * (2.0 * p * x - x * x)
+        } else {
+            m / ((1.0 - p) * (1.0 - p)) * (1.0 - 2.0 * p + 2.0 * p * x - x * x)
+        }
+    };
+    for panel in &lat.panels {
+        for c in &panel.corners {
+            assert!((c.z - zc(c.x)).abs() < 1e-12, "{c}");
+        }
+    }
+}
+
+#[test]
+fn dat_airfoils_relative_to_the_file_and_interpolated_along_the_span() {
+    // cosine spacing puts the corners on stations of the files (x = (1 - cos(pi i/16))/2)
+    let text = wing(
+        "root_airfoil = \"data/sym0012.dat\"\nchordwise_spacing = \"cosine\"",
+        "tip_airfoil = \"data/parabolic4.dat\"",
+    );
+    let ac = Aircraft::from_str(&text, Path::new("tests"), "t.toml").unwrap();
+    assert_eq!(
+        ac.resource_files(),
+        vec![
+            std::path::PathBuf::from("data/sym0012.dat"),
+            std::path::PathBuf::from("data/parabolic4.dat")
+        ]
+    );
+    let lat = ac.lattice().unwrap();
+    // camber varies linearly from 0 at the root to 4 h x (1 - x), h = 0.04, at the tip
+    // (file values are rounded to 6 decimals)
+    for panel in &lat.panels {
+        for c in &panel.corners {
+            let eta = c.y / 2.0;
+            let expect = eta * 4.0 * 0.04 * c.x * (1.0 - c.x);
+            assert!((c.z - expect).abs() < 2e-6, "{c} vs {expect}");
+        }
+    }
+}
+
+/// Corners of a panel's trailing edge (mid point), deflected.
+fn te_mid(lat: &Lattice, panel: usize, defl: &[f64]) -> Vec3 {
+    let c = lat.deflected_corners(panel, defl);
+    (c[2] + c[3]) * 0.5
+}
+
+fn last_panels_of(lat: &Lattice, wing: &str) -> Vec<usize> {
+    let w = lat.wings.iter().find(|w| w.name == wing).unwrap();
+    lat.strips[w.strips.clone()]
+        .iter()
+        .map(|s| s.panels.end - 1)
+        .collect()
+}
+
+#[test]
+fn control_sign_conventions() {
+    let text = r#"name = "signs"
+[[wing]]
+name = "main"
+symmetric = true
+root_chord = 1.0
+chordwise_panels = 3
+[[wing.partition]]
+span = 1.0
+spanwise_panels = 2
+[[wing.partition]]
+span = 1.0
+taper = 0.7
+sweep = 10.0
+spanwise_panels = 2
+[wing.partition.control]
+name = "aileron"
+chord_fraction = 0.25
+chordwise_panels = 2
+antisymmetric = true
+
+[[wing]]
+name = "htail"
+symmetric = true
+apex = [4.0, 0.0, 0.0]
+root_chord = 0.5
+chordwise_panels = 2
+[[wing.partition]]
+span = 0.8
+sweep = 15.0
+dihedral = 5.0
+spanwise_panels = 2
+[wing.partition.control]
+name = "elevator"
+chord_fraction = 0.3
+chordwise_panels = 1
+
+[[wing]]
+name = "fin"
+apex = [4.0, 0.0, 0.0]
+root_chord = 0.6
+chordwise_panels = 2
+[[wing.partition]]
+span = 0.7
+dihedral = 90.0
+sweep = 30.0
+spanwise_panels = 2
+[wing.partition.control]
+name = "rudder"
+chord_fraction = 0.3
+chordwise_panels = 1
+[[wing]]
+name = "fin2"
+apex = [3.0, 0.0, 0.0]
+root_chord = 0.6
+chordwise_panels = 2
+[[wing.partition]]
+span = 0.3
+dihedral = -90.0
+spanwise_panels = 1
+[wing.partition.control]
+name = "rudder"
+chord_fraction = 0.3
+chordwise_panels = 1
+"#;
+    let ac = Aircraft::from_str(text, Path::new("."), "t").unwrap();
+    let lat = ac.lattice().unwrap();
+    let names: Vec<_> = lat.controls.iter().map(|c| c.name.clone()).collect();
+    assert_eq!(names, ["aileron", "elevator", "rudder"]);
+    assert_eq!(ac.control_names(), names);
+    let d = 0.1;
+    // elevator: both trailing edges down, and nothing else moves
+    for i in last_panels_of(&lat, "htail") {
+        let dz = te_mid(&lat, i, &[0.0, d, 0.0]).z - te_mid(&lat, i, &[0.0; 3]).z;
+        assert!(dz < -0.01, "elevator TE dz {dz}");
+        assert_eq!(te_mid(&lat, i, &[d, 0.0, d]), te_mid(&lat, i, &[0.0; 3]));
+    }
+    // aileron: right (y > 0) down, left up; the inner partition does not move
+    for i in last_panels_of(&lat, "main") {
+        let p0 = te_mid(&lat, i, &[0.0; 3]);
+        let dz = te_mid(&lat, i, &[d, 0.0, 0.0]).z - p0.z;
+        if lat.panels[i].hinge.is_none() {
+            assert_eq!(dz, 0.0);
+        } else if p0.y > 0.0 {
+            assert!(dz < -0.01, "right aileron {dz}");
+        } else {
+            assert!(dz > 0.01, "left aileron {dz}");
+        }
+    }
+    // rudders above and below the fuselage: TE to -y
+    for fin in ["fin", "fin2"] {
+        for i in last_panels_of(&lat, fin) {
+            let dy = te_mid(&lat, i, &[0.0, 0.0, d]).y - te_mid(&lat, i, &[0.0; 3]).y;
+            assert!(dy < -0.01, "{fin} TE dy {dy}");
+        }
+    }
+    // a rigid rotation: the flap's TE moves by its distance to the hinge times sin(d)
+    let i = last_panels_of(&lat, "htail")[0];
+    let h = lat.panels[i].hinge.clone().unwrap();
+    let c0 = lat.panels[i].corners;
+    let c1 = lat.deflected_corners(i, &[0.0, d, 0.0]);
+    for k in 0..4 {
+        let r0 = c0[k] - h.origin;
+        let r1 = c1[k] - h.origin;
+        assert!((r0.norm() - r1.norm()).abs() < 1e-12);
+        assert!((r0.dot(&h.axis) - r1.dot(&h.axis)).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn hinge_split_and_uniform_layout() {
+    let text = wing(
+        "symmetric = true\nchordwise_spacing = \"cosine\"",
+        "[[wing.partition]]\nspan = 1.0\nspanwise_panels = 2\n[wing.partition.control]\nname = \"flap\"\nchord_fraction = 0.25\nchordwise_panels = 3",
+    );
+    let lat = build(&text);
+    // every strip has 4 + 3 panels (the partition without a control is split as well) and
+    // the hinge edge lies at 75 % chord
+    for s in &lat.strips {
+        assert_eq!(s.panels.len(), 7);
+        let p = &lat.panels[s.panels.start + 4];
+        assert!((p.corners[0].x - 0.75).abs() < 1e-15);
+    }
+    let with_hinge = lat.panels.iter().filter(|p| p.hinge.is_some()).count();
+    assert_eq!(with_hinge, 2 * 2 * 3);
+}
+
+/// Line of the last line that starts with `needle`.
+fn line_of(text: &str, needle: &str) -> usize {
+    let lines: Vec<&str> = text.lines().collect();
+    lines.iter().rposition(|l| l.starts_with(needle)).unwrap() + 1
+}
+
+/// Every bad value is reported in one line naming the file, the key and its line.
+#[test]
+fn bad_values_name_key_and_line() {
+    let cases: &[(&str, &str, &str)] = &[
+        ("", "span = -1.0", "span"),
+        ("", "taper = 0.0", "taper"),
+        ("", "sweep = 90.0", "sweep"),
+        ("", "dihedral = 120.0", "dihedral"),
+        ("", "twist = 95.0", "twist"),
+        ("", "spanwise_panels = 0", "spanwise_panels"),
+        ("", "sweep = nan", "sweep"),
+        ("", "taper = inf", "taper"),
+        ("", "sweep = \"a lot\"", "sweep"),
+        ("", "spanwise_spacing = \"random\"", "spanwise_spacing"),
+        ("", "tip_airfoil = \"NACA23012\"", "tip_airfoil"),
+        ("", "tip_airfoil = \"nonexistent.dat\"", "tip_airfoil"),
+        ("root_airfoil = \"NACA2012\"", "", "root_airfoil"),
+        ("incidence = -90", "", "incidence"),
+        ("chordwise_panels_typo = 3", "", "chordwise_panels_typo"),
+        (
+            "",
+            "[wing.partition.control]\nname = \"flap\"\nchord_fraction = 1.0\nchordwise_panels = 2",
+            "chord_fraction",
+        ),
+        (
+            "",
+            "[wing.partition.control]\nname = \"flap\"\nchord_fraction = 0.2\nchordwise_panels = 0",
+            "chordwise_panels = 0",
+        ),
+        (
+            "",
+            "[wing.partition.control]\nname = \"fl ap\"\nchord_fraction = 0.2\nchordwise_panels = 1",
+            "name = \"fl ap\"",
+        ),
+    ];
+    for (w, p, needle) in cases {
+        // the test's override comes after the default key: drop the default
+        let text = override_defaults(&wing(w, p));
+        let e = err(&text);
+        println!("{e}");
+        let key = needle.split(' ').next().unwrap();
+        assert!(e.contains(key), "{needle}: {e}");
+        let line = line_of(&text, needle);
+        assert!(
+            e.contains(&format!("bad.toml:{line}:")),
+            "{needle} (line {line}): {e}"
+        );
+        assert_eq!(e.lines().count(), 1);
+    }
+}
+
+/// Removes keys of the template that a test case sets again (TOML forbids duplicates).
+fn override_defaults(text: &str) -> String {
+    let lines: Vec<&str> = text.lines().collect();
+    let mut keep = Vec::new();
+    for (i, l) in lines.iter().enumerate() {
+        let key = l.split('=').next().unwrap().trim();
+        let later = lines[i + 1..]
+            .iter()
+            .take_while(|m| !m.starts_with('['))
+            .any(|m| m.split('=').next().unwrap().trim() == key);
+        if !(l.contains('=') && later) {
+            keep.push(*l);
+        }
+    }
+    keep.join("\n") + "\n"
+}
+
+#[test]
+fn structural_errors() {
+    let e = err("name = \"x\"\n");
+    assert!(e.contains("no [[wing]]"), "{e}");
+    let e = err("name = \"x\"\n[[wing]]\nname = \"w\"\nroot_chord = 1.0\nchordwise_panels = 2\n");
+    assert!(
+        e.contains("no [[wing.partition]]") && e.contains("bad.toml:2"),
+        "{e}"
+    );
+    let e = err(&wing("symmetric = true", "dihedral = 90"));
+    assert!(e.contains("overlap"), "{e}");
+    let e = err(&wing("", "").replace("root_chord = 1.0", "root_chord = 0.0"));
+    assert!(e.contains("root_chord") && e.contains("bad.toml:4"), "{e}");
+    let e = err(&wing("", "").replace("span = 2.0", ""));
+    assert!(e.contains("missing field `span`"), "{e}");
+    println!("{e}");
+    let e = err("name = \"x\"\n[[wing]\n");
+    println!("{e}");
+    assert!(e.contains("bad.toml:2"), "{e}");
+    // a vertical first wing gives no reference values
+    let e = err(&wing("", "dihedral = 90"));
+    assert!(e.contains("[reference]"), "{e}");
+}
+
+/// All example aircraft load and build; their reference values are the documented ones.
+#[test]
+fn example_aircraft_build() {
+    for f in ["rect_ar4", "swept_flap", "transport", "canard"] {
+        let path = format!("aircraft/{f}.toml");
+        let ac = Aircraft::from_file(Path::new(&path)).unwrap_or_else(|e| panic!("{e}"));
+        let lat = ac.lattice().unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(ac.name(), f);
+        assert!(ac.speed() > 0.0);
+        for p in &lat.panels {
+            assert!(p.area() > 0.0);
+        }
+        println!("{f}: {} panels", lat.panels.len());
+    }
+}
+
+/// The example planforms reproduce the published reference data they imitate.
+#[test]
+fn example_planforms_match_their_references() {
+    let load = |f: &str| Aircraft::from_file(Path::new(&format!("aircraft/{f}.toml"))).unwrap();
+    // thesis 4.1: AR 4, 10 x 16 panels per half
+    let sf = load("swept_flap");
+    let r = sf.wing_reference(0).unwrap();
+    assert!((r.span * r.span / r.area - 4.0).abs() < 1e-12);
+    let lat = sf.lattice().unwrap();
+    assert_eq!(lat.panels.len(), 2 * 10 * 16);
+    assert_eq!(lat.reference, r);
+    // Table 5.1 (DLR-F12 in Tornado/ABSOLUT): S 0.45, c 0.257, b 2.04, point x 1.04
+    let tr = load("transport");
+    let r = tr.wing_reference(0).unwrap();
+    assert!((r.area / 0.45 - 1.0).abs() < 0.01, "{r:?}");
+    assert!((r.chord / 0.257 - 1.0).abs() < 0.01, "{r:?}");
+    assert!((r.span / 2.04 - 1.0).abs() < 1e-3, "{r:?}");
+    assert!((r.point.x - 1.04).abs() < 1e-3, "{r:?}");
+    let lat = tr.lattice().unwrap();
+    assert!((450..=550).contains(&lat.panels.len()));
+    assert_eq!(tr.control_names(), ["aileron", "elevator", "rudder"]);
+    assert_eq!(tr.speed(), 40.0);
+    // Table 5.5 (TCR-C15): S 0.306, b 1.116
+    let ca = load("canard");
+    let r = ca.wing_reference(1).unwrap();
+    assert!((r.area / 0.306 - 1.0).abs() < 0.01, "{r:?}");
+    assert!((r.span / 1.116 - 1.0).abs() < 1e-3, "{r:?}");
+    assert_eq!(ca.lattice().unwrap().reference.chord, 0.405);
+}

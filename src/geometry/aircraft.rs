@@ -9,7 +9,7 @@ use super::airfoil::{parse_spec, AirfoilSpec, Camber};
 use super::build;
 use super::source::{KeyPath, Source};
 use crate::error::{Error, Result};
-use crate::lattice::Lattice;
+use crate::lattice::{Lattice, Reference};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -212,6 +212,16 @@ impl Aircraft {
     /// The vortex-ring lattice (thesis 3.2.2-3.2.4); see [`super::build`].
     pub fn lattice(&self) -> Result<Lattice> {
         build::lattice(self).map_err(|e| Error::Geometry(format!("{}: {e}", self.label)))
+    }
+
+    /// Reference values computed from wing `wing` alone (the default used when the file
+    /// has no `[reference]`: see [`super::build`] for the definitions), for comparing a
+    /// model's planform with published reference data.
+    pub fn wing_reference(&self, wing: usize) -> Result<Reference> {
+        let w = self.file.wing.get(wing).ok_or_else(|| {
+            Error::Value(format!("{}: there is no wing number {wing}", self.label))
+        })?;
+        build::reference_from_wing(w).map_err(|e| Error::Geometry(format!("{}: {e}", self.label)))
     }
 
     /// The aircraft's `name`.

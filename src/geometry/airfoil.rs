@@ -195,7 +195,7 @@ pub fn camber_from_dat(text: &str) -> Result<Camber, String> {
                 line: *l,
             })
             .collect();
-        if pts.len() != nu + nl {
+        if Some(pts.len()) != nu.checked_add(nl) {
             return Err(format!(
                 "line {first_line}: header announces {nu} upper and {nl} lower points, the file has {}",
                 pts.len()

@@ -277,6 +277,16 @@ pub(crate) fn lattice(ac: &Aircraft) -> Result<Lattice, String> {
         },
         None => reference_from_wing(&ac.file.wing[0])?,
     };
+    let r = &reference;
+    if ![r.area, r.chord, r.span]
+        .iter()
+        .all(|v| v.is_finite() && *v > 0.0)
+        || !r.point.iter().all(|v| v.is_finite())
+    {
+        return Err(format!(
+            "the reference values are not finite and positive: {r:?}"
+        ));
+    }
     let lattice = Lattice {
         name: ac.file.name.clone(),
         reference,
@@ -373,7 +383,7 @@ fn push_strip(
 ///
 /// Chords are the sections' extents along x, and each partition is integrated exactly as
 /// a trapezoid (chord and positions vary linearly with y inside it).
-fn reference_from_wing(w: &WingFile) -> Result<Reference, String> {
+pub(crate) fn reference_from_wing(w: &WingFile) -> Result<Reference, String> {
     let secs = sections(w);
     let (mut s1, mut s2, mut sx, mut sy, mut sz) = (0.0, 0.0, 0.0, 0.0, 0.0);
     // int over a segment of c * f, with c and f linear: dy (2 c1 f1 + c1 f2 + c2 f1 + 2 c2 f2) / 6
