@@ -128,7 +128,7 @@ impl Lattice {
     /// control-surface panel rotates by `gain * delta` about its hinge (Rodrigues'
     /// formula); other panels are returned unchanged. The front corners of the first
     /// control panel of a strip lie on the hinge and are kept exactly, so the flap stays
-    /// attached to the fixed part bitwise.
+    /// attached to the fixed part bitwise. Panics if `panel` is not a panel index.
     pub fn deflected_corners(&self, panel: usize, deflections: &[f64]) -> [Vec3; 4] {
         let p = &self.panels[panel];
         let Some(h) = &p.hinge else {

@@ -416,6 +416,7 @@ fn bad_values_name_key_and_line() {
         ("", "dihedral = 120.0", "dihedral"),
         ("", "twist = 95.0", "twist"),
         ("", "spanwise_panels = 0", "spanwise_panels"),
+        ("", "spanwise_panels = 99999999", "spanwise_panels"),
         ("", "sweep = nan", "sweep"),
         ("", "taper = inf", "taper"),
         ("", "sweep = \"a lot\"", "sweep"),
@@ -510,7 +511,21 @@ fn example_aircraft_build() {
         for p in &lat.panels {
             assert!(p.area() > 0.0);
         }
-        println!("{f}: {} panels", lat.panels.len());
+        // every wing has one chordwise layout, so all its strips share their edges
+        // bitwise, across kinks and the symmetry plane
+        for w in &lat.wings {
+            for j in w.strips.start + 1..w.strips.end {
+                let (a, b) = (&lat.strips[j - 1], &lat.strips[j]);
+                assert_eq!(a.panels.len(), b.panels.len(), "{f} {}", w.name);
+                for (p, q) in lat.panels[a.panels.clone()]
+                    .iter()
+                    .zip(&lat.panels[b.panels.clone()])
+                {
+                    assert_eq!(bits(&p.corners[1]), bits(&q.corners[0]));
+                    assert_eq!(bits(&p.corners[2]), bits(&q.corners[3]));
+                }
+            }
+        }
     }
 }
 
@@ -542,4 +557,69 @@ fn example_planforms_match_their_references() {
     assert!((r.area / 0.306 - 1.0).abs() < 0.01, "{r:?}");
     assert!((r.span / 1.116 - 1.0).abs() < 1e-3, "{r:?}");
     assert_eq!(ca.lattice().unwrap().reference.chord, 0.405);
+}
+
+/// Mutated example files never panic: they load into a lattice of finite, non-degenerate
+/// panels or give a one-line error (a cheap deterministic cousin of the fuzz target).
+#[test]
+fn mutated_files_never_panic() {
+    let mut seed: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut rnd = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        seed as usize
+    };
+    let files: Vec<String> = ["rect_ar4", "swept_flap", "transport", "canard"]
+        .iter()
+        .map(|f| std::fs::read_to_string(format!("aircraft/{f}.toml")).unwrap())
+        .collect();
+    let tokens = [
+        "0",
+        "-1",
+        "1e308",
+        "nan",
+        "inf",
+        "-0.0",
+        "90",
+        "89.9",
+        "\"",
+        "[",
+        "]",
+        "=",
+        "\n",
+        "1e-320",
+        "\"NACA9999\"",
+        "\"../x.dat\"",
+        "99999999999",
+        "true",
+        "[[wing.partition]]\nspan=1\nspanwise_panels=1\n",
+    ];
+    for i in 0..5000 {
+        let mut t = files[i % files.len()].clone().into_bytes();
+        for _ in 0..1 + rnd() % 4 {
+            let pos = rnd() % t.len();
+            match rnd() % 3 {
+                0 => {
+                    let end = (pos + rnd() % 6).min(t.len());
+                    t.splice(pos..end, tokens[rnd() % tokens.len()].bytes());
+                }
+                1 => {
+                    t.remove(pos);
+                }
+                _ => t[pos] = b"0123456789.-e[]=\"\n "[rnd() % 19],
+            }
+        }
+        let Ok(text) = String::from_utf8(t) else {
+            continue;
+        };
+        match Aircraft::from_str(&text, Path::new("aircraft"), "m.toml").and_then(|a| a.lattice()) {
+            Ok(lat) => {
+                for p in &lat.panels {
+                    assert!(p.area() > 0.0 && p.normal().iter().all(|v| v.is_finite()));
+                }
+            }
+            Err(e) => assert_eq!(e.to_string().lines().count(), 1, "{e}"),
+        }
+    }
 }

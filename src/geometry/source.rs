@@ -68,7 +68,11 @@ impl<'a> Source<'a> {
                     text,
                     doc: None,
                 };
-                Err(src.message_at(e.span(), None, e.message()))
+                Err(src.message_at(
+                    e.span(),
+                    None,
+                    &format!("TOML syntax error: {}", e.message()),
+                ))
             }
         }
     }
