@@ -174,7 +174,24 @@ spanwise_panels = 5
 spanwise_spacing = "halfsine"
 "#;
     let lat = build(text);
-    let right: Vec<_> = lat.strips[lat.strips.len() / 2..].to_vec();
+    let n = lat.strips.len();
+    // the left half is the mirror image of the right half, normals included
+    for j in 0..n / 2 {
+        let (l, r) = (&lat.strips[j], &lat.strips[n - 1 - j]);
+        for (p, q) in lat.panels[l.panels.clone()]
+            .iter()
+            .zip(&lat.panels[r.panels.clone()])
+        {
+            let (a, b) = (p.normal(), q.normal());
+            assert!((a - Vec3::new(b.x, -b.y, b.z)).norm() < 1e-12);
+            assert!(a.z > 0.9);
+            assert_eq!(
+                p.corners[0],
+                Vec3::new(q.corners[1].x, -q.corners[1].y, q.corners[1].z)
+            );
+        }
+    }
+    let right: Vec<_> = lat.strips[n / 2..].to_vec();
     // consecutive strips share their edge bitwise, including the kink
     for w in right.windows(2) {
         for (a, b) in lat.panels[w[0].panels.clone()]
