@@ -15,15 +15,15 @@ pub mod error;
 pub mod geometry;
 pub mod lattice;
 
-pub mod kernel;
 pub mod influence;
+pub mod kernel;
 pub mod kinematics;
 pub mod loads;
+pub mod motion;
+pub mod simulation;
 pub mod steady;
 pub mod trefftz;
 pub mod wake;
-pub mod simulation;
-pub mod motion;
 
 pub mod fmi;
 

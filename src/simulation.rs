@@ -114,7 +114,11 @@ impl Simulation {
     /// density, non-negative core factors, ...). Inputs start at rest.
     pub fn new(lattice: crate::lattice::Lattice, settings: Settings) -> crate::error::Result<Self> {
         let n = lattice.controls.len();
-        Ok(Simulation { lattice, settings, inputs: Inputs::at_rest(n) })
+        Ok(Simulation {
+            lattice,
+            settings,
+            inputs: Inputs::at_rest(n),
+        })
     }
     pub fn lattice(&self) -> &crate::lattice::Lattice {
         &self.lattice
