@@ -11,6 +11,7 @@
 //! for _ in 0..n { let loads = sim.step(0.01)?; }
 //! ```
 
+use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 
 /// Solver settings (FMU parameters).
@@ -98,6 +99,75 @@ impl Inputs {
     }
 }
 
+/// Checks that `inputs` fit `lattice` (one deflection per control) and are finite.
+pub fn validate_inputs(lattice: &crate::lattice::Lattice, inputs: &Inputs) -> Result<()> {
+    if inputs.deflections.len() != lattice.controls.len() {
+        return Err(Error::Value(format!(
+            "{} control deflections given, the aircraft has {} controls ({})",
+            inputs.deflections.len(),
+            lattice.controls.len(),
+            lattice
+                .controls
+                .iter()
+                .map(|c| c.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        )));
+    }
+    let named = [
+        ("u, v, w", &inputs.velocity),
+        ("p, q, r", &inputs.rates),
+        ("phi, theta, psi", &inputs.attitude),
+        ("wind (north, east, down)", &inputs.wind_ned),
+    ];
+    for (name, v) in named {
+        if v.iter().any(|x| !x.is_finite()) {
+            return Err(Error::Value(format!("input {name} = {v:?} is not finite")));
+        }
+    }
+    for (c, d) in lattice.controls.iter().zip(&inputs.deflections) {
+        if !d.is_finite() {
+            return Err(Error::Value(format!(
+                "input delta_{} = {d} is not finite",
+                c.name
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Checks that a named setting is finite and > 0.
+pub fn validate_positive(name: &str, x: f64) -> Result<()> {
+    if x.is_finite() && x > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::Value(format!(
+            "{name} = {x} must be finite and positive"
+        )))
+    }
+}
+
+/// Rejects loads with non-finite numbers.
+pub fn check_finite(loads: &Loads) -> Result<()> {
+    let coefficients = [
+        loads.cl,
+        loads.cd,
+        loads.cy,
+        loads.cl_roll,
+        loads.cm,
+        loads.cn,
+    ];
+    let mut all = loads.force.iter().chain(&loads.moment).chain(&coefficients);
+    if all.any(|x| !x.is_finite()) {
+        return Err(Error::Solver(
+            "the loads are not finite (a diverging wake? try larger core factors k_wing, k_wake, \
+             thesis 3.3.6, or a smaller time step)"
+                .into(),
+        ));
+    }
+    Ok(())
+}
+
 /// The whole state of one unsteady simulation: a plain value (Clone, serde), no
 /// global state, so an FMU instance can save, restore and serialise it.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -114,7 +184,11 @@ impl Simulation {
     /// density, non-negative core factors, ...). Inputs start at rest.
     pub fn new(lattice: crate::lattice::Lattice, settings: Settings) -> crate::error::Result<Self> {
         let n = lattice.controls.len();
-        Ok(Simulation { lattice, settings, inputs: Inputs::at_rest(n) })
+        Ok(Simulation {
+            lattice,
+            settings,
+            inputs: Inputs::at_rest(n),
+        })
     }
     pub fn lattice(&self) -> &crate::lattice::Lattice {
         &self.lattice

@@ -1,0 +1,144 @@
+//! Steady solution against published and analytic references (issue 2, Validation).
+
+mod common;
+use common::{level_flight, reference, trapezoid, wing};
+use uvlm::steady::solve;
+
+const RHO: f64 = 1.225;
+
+fn cl_alpha(lattice: &uvlm::lattice::Lattice) -> (f64, f64) {
+    let da = 0.5f64.to_radians();
+    let p = solve(lattice, &level_flight(30.0, da, 0), RHO)
+        .unwrap()
+        .loads;
+    let m = solve(lattice, &level_flight(30.0, -da, 0), RHO)
+        .unwrap()
+        .loads;
+    ((p.cl - m.cl) / (2.0 * da), (p.cm - m.cm) / (2.0 * da))
+}
+
+fn rectangle(ar: f64, nx: usize, ny: usize) -> uvlm::lattice::Lattice {
+    wing(
+        &trapezoid(ar / 2.0, 1.0, 1.0, 0.0, ny, false),
+        nx,
+        None,
+        reference(ar, 1.0, ar, [0.25, 0.0, 0.0]),
+    )
+}
+
+#[test]
+fn bertin_smith_swept_wing() {
+    // 45 deg sweep, untapered, AR 5, 1 chordwise x 4 spanwise per half: 3.443 /rad.
+    let l = wing(
+        &trapezoid(2.5, 1.0, 1.0, 1.0, 4, false),
+        1,
+        None,
+        reference(5.0, 1.0, 5.0, [0.0; 3]),
+    );
+    let (a, _) = cl_alpha(&l);
+    eprintln!("Bertin-Smith CL_alpha = {a:.4} (ref 3.443)");
+    assert!((a / 3.443 - 1.0).abs() < 0.01, "{a}");
+}
+
+#[test]
+fn warren_12() {
+    // root chord 1.5, tip 0.5, semispan sqrt 2, LE sweep 53.54 deg, S = 2.83, c_ref = 1,
+    // moments about the root leading edge: CL_alpha 2.743, Cm_alpha -3.10.
+    let s = 2f64.sqrt();
+    let l = wing(
+        &trapezoid(s, 1.5, 0.5, 53.54f64.to_radians().tan(), 32, false),
+        16,
+        None,
+        reference(2.0 * s, 1.0, 2.0 * s, [0.0; 3]),
+    );
+    let (a, m) = cl_alpha(&l);
+    eprintln!("Warren-12 CL_alpha = {a:.4} (2.743), Cm_alpha = {m:.4} (-3.10)");
+    assert!((a / 2.743 - 1.0).abs() < 0.02, "{a}");
+    assert!((m / -3.10 - 1.0).abs() < 0.02, "{m}");
+}
+
+#[test]
+fn rectangular_plates_below_helmbold_and_converging() {
+    // Uniform spanwise spacing converges like 1/n from above (the classical VLM tip
+    // error, Hough 1973), so the check is: monotone convergence with halving
+    // differences, and both the finest value and its Richardson extrapolation below
+    // Helmbold's CL_alpha = 2 pi A / (2 + sqrt(A^2 + 4)).
+    for ar in [1.0, 2.0, 4.0, 8.0] {
+        let helmbold = 2.0 * std::f64::consts::PI * ar / (2.0 + (ar * ar + 4.0).sqrt());
+        let v: Vec<f64> = [8, 16, 32]
+            .iter()
+            .map(|&ny| cl_alpha(&rectangle(ar, 4, ny)).0)
+            .collect();
+        let limit = 2.0 * v[2] - v[1];
+        eprintln!("AR {ar}: CL_alpha {v:.4?} -> {limit:.4}, Helmbold {helmbold:.4}");
+        assert!(v[0] > v[1] && v[1] > v[2], "AR {ar}: {v:?}");
+        let ratio = (v[1] - v[2]) / (v[0] - v[1]);
+        assert!(ratio > 0.3 && ratio < 0.7, "AR {ar} not converging: {v:?}");
+        assert!(
+            v[2] < helmbold && limit < helmbold,
+            "AR {ar}: {v:?} above Helmbold {helmbold}"
+        );
+    }
+}
+
+#[test]
+fn elliptic_planform_span_efficiency() {
+    let (semi, c0, ny) = (4.0, 1.0, 32);
+    let half: Vec<(f64, f64, f64)> = (0..=ny)
+        .map(|k| {
+            let y = semi * (k as f64 / ny as f64 * std::f64::consts::FRAC_PI_2).sin();
+            let c = c0 * (1.0 - (y / semi).powi(2)).max(0.0).sqrt();
+            (y, -0.25 * c, c)
+        })
+        .collect();
+    let area = std::f64::consts::PI * semi * c0 / 2.0;
+    let ar = (2.0 * semi).powi(2) / area;
+    let l = wing(
+        &half,
+        4,
+        None,
+        reference(area, area / (2.0 * semi), 2.0 * semi, [0.0; 3]),
+    );
+    let s = solve(&l, &level_flight(30.0, 5f64.to_radians(), 0), RHO).unwrap();
+    let e_t = s.loads.cl.powi(2) / (std::f64::consts::PI * ar * s.cd_trefftz);
+    let e_n = s.loads.cl.powi(2) / (std::f64::consts::PI * ar * s.loads.cd);
+    eprintln!(
+        "elliptic AR {ar:.3}: CL {:.4} e(Trefftz) {e_t:.4} e(near field) {e_n:.4}",
+        s.loads.cl
+    );
+    // The discrete e approaches 1 from above like 1/n (1.039, 1.019, 1.009 for 16,
+    // 32, 64 strips per half): a quadrature effect of the strip-midpoint downwash.
+    assert!(e_t > 0.98 && e_n > 0.98 && e_t < 1.03 && e_n < 1.03);
+}
+
+#[test]
+fn near_field_drag_matches_trefftz() {
+    let l = rectangle(6.0, 6, 24);
+    for alpha in [2.0f64, 5.0] {
+        let s = solve(&l, &level_flight(30.0, alpha.to_radians(), 0), RHO).unwrap();
+        eprintln!(
+            "AR 6 alpha {alpha}: CD near {:.6} Trefftz {:.6}",
+            s.loads.cd, s.cd_trefftz
+        );
+        assert!((s.loads.cd / s.cd_trefftz - 1.0).abs() < 0.02);
+    }
+}
+
+#[test]
+fn symmetric_wing_without_sideslip_has_no_lateral_loads() {
+    let l = wing(
+        &trapezoid(3.0, 1.5, 0.6, 0.5, 10, true),
+        5,
+        None,
+        reference(6.3, 1.05, 6.0, [0.5, 0.0, 0.0]),
+    );
+    let mut i = level_flight(40.0, 6f64.to_radians(), 0);
+    i.rates = [0.0, 0.3, 0.0];
+    let s = solve(&l, &i, RHO).unwrap().loads;
+    eprintln!(
+        "symmetric: CY {:e} Cl {:e} Cn {:e} (CL {})",
+        s.cy, s.cl_roll, s.cn, s.cl
+    );
+    assert!(s.cy.abs() < 1e-12 && s.cl_roll.abs() < 1e-12 && s.cn.abs() < 1e-12);
+    assert!(s.cl > 0.3);
+}
