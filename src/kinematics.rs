@@ -55,6 +55,10 @@ impl Placement {
     pub fn to_earth(&self, p: &Vec3) -> Vec3 {
         self.r0 + self.a_v * g_to_b(&(p - self.r_ref))
     }
+    /// Earth-frame point `p` in aircraft axes G.
+    pub fn to_aircraft(&self, p: &Vec3) -> Vec3 {
+        self.r_ref + b_to_g(&(self.a_v.transpose() * (p - self.r0)))
+    }
     /// Vector `v` (G) in the earth frame.
     pub fn vec_to_earth(&self, v: &Vec3) -> Vec3 {
         self.a_v * g_to_b(v)

@@ -12,6 +12,15 @@
 //! ```
 
 use crate::error::{Error, Result};
+use crate::influence::{self, Rings};
+use crate::kernel::{self, Segment};
+use crate::kinematics::{self, body_to_earth, Deformation, FlightCondition, Placement};
+use crate::lattice::Lattice;
+use crate::loads::{self, PanelLoads};
+use crate::steady;
+use crate::wake::Wake;
+use crate::Vec3;
+use nalgebra::{Dyn, Matrix3, LU};
 use serde::{Deserialize, Serialize};
 
 /// Solver settings (FMU parameters).
@@ -100,7 +109,7 @@ impl Inputs {
 }
 
 /// Checks that `inputs` fit `lattice` (one deflection per control) and are finite.
-pub fn validate_inputs(lattice: &crate::lattice::Lattice, inputs: &Inputs) -> Result<()> {
+pub fn validate_inputs(lattice: &Lattice, inputs: &Inputs) -> Result<()> {
     if inputs.deflections.len() != lattice.controls.len() {
         return Err(Error::Value(format!(
             "{} control deflections given, the aircraft has {} controls ({})",
@@ -170,27 +179,134 @@ pub fn check_finite(loads: &Loads) -> Result<()> {
 
 /// The whole state of one unsteady simulation: a plain value (Clone, serde), no
 /// global state, so an FMU instance can save, restore and serialise it.
+///
+/// Time stepping (thesis 3.3, Katz & Plotkin ch. 13), `step(dt)`:
+/// 1. convect the wake vertices with the velocity at t_n (free wake: wing-induced
+///    with core k_wing eps, wake-induced with k_wake eps, plus the wind; rigid
+///    wake: the wind only; Eq. 3.23);
+/// 2. move the aircraft, R0 += A_V V dt (Eq. 3.8, 3.9), attitude from the inputs;
+/// 3. attach a new wake row at the trailing-edge rings' back corners; the new ring
+///    row carries the trailing-edge strengths of t_n (Kelvin); drop rows beyond
+///    `max_wake_rows`;
+/// 4. solve at t_{n+1} with the wake inwash, rates, control-surface rotation and
+///    deformation velocities in the right-hand side (Eq. 3.10, 3.11, 3.14);
+/// 5. loads with the dSigma/dt term (Eq. 3.17, 3.18).
+///
+/// The trailing-edge ring reaches K V dt behind the trailing edge along +x (Eq.
+/// 3.7) with V and dt frozen at the first step, so the wing lattice stays rigid and
+/// its LU factorisation is reused; it is refactored only when the control
+/// deflections or the deformation change the geometry. The factorisation is not
+/// serialised (it is rebuilt, bit-identically, on the next step).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Simulation {
-    // SKELETON: the solver replaces this with its state.
-    lattice: crate::lattice::Lattice,
+    lattice: Lattice,
     settings: Settings,
     inputs: Inputs,
+    deformation: Option<Deformation>,
+    /// Set by `initialize`.
+    started: bool,
+    time: f64,
+    placement: Placement,
+    /// K V dt along +x (G), fixed at the first step.
+    te_offset: Option<Vec3>,
+    /// Rings of the current geometry and what they were built with.
+    rings: Option<Rings>,
+    ring_deflections: Vec<f64>,
+    #[serde(skip)]
+    lu: Option<LU<f64, Dyn, Dyn>>,
+    gamma: Vec<f64>,
+    sigma: Vec<f64>,
+    /// Deflections of the last solve (for d delta/dt).
+    deflections: Vec<f64>,
+    wake: Wake,
+    loads: Loads,
+    delta_cp: Vec<f64>,
 }
 
-// SKELETON: signatures are the contract; the solver writes the bodies.
+/// Induced velocity at a wake vertex above this multiple of the airspeed means the
+/// free wake is blowing up.
+const WAKE_BLOWUP: f64 = 50.0;
+
+/// Length of the initial discrete wake of a steady start with unlimited rows, in
+/// reference spans.
+const STEADY_START_SPANS: f64 = 20.0;
+
 impl Simulation {
     /// Build a simulation of `lattice` with `settings` (checked: finite, positive
     /// density, non-negative core factors, ...). Inputs start at rest.
-    pub fn new(lattice: crate::lattice::Lattice, settings: Settings) -> crate::error::Result<Self> {
+    pub fn new(lattice: Lattice, settings: Settings) -> Result<Self> {
+        validate_positive("air density rho", settings.rho)?;
+        for (name, k) in [
+            ("k_wing", settings.k_wing),
+            ("k_wake", settings.k_wake),
+            ("te_factor", settings.te_factor),
+        ] {
+            if !(k.is_finite() && k >= 0.0) {
+                return Err(Error::Value(format!(
+                    "{name} = {k} must be finite and >= 0"
+                )));
+            }
+        }
+        if lattice.panels.is_empty() || lattice.strips.is_empty() {
+            return Err(Error::Geometry(format!(
+                "aircraft '{}' has no panels",
+                lattice.name
+            )));
+        }
+        let r = &lattice.reference;
+        for (name, x) in [("area", r.area), ("chord", r.chord), ("span", r.span)] {
+            validate_positive(&format!("reference {name}"), x)?;
+        }
+        let te: Vec<(Vec3, Vec3)> = lattice
+            .strips
+            .iter()
+            .map(|s| {
+                let c = &lattice.panels[s.panels.end - 1].corners;
+                (c[3], c[2])
+            })
+            .collect();
+        let keys: Vec<Option<(usize, u64)>> = lattice
+            .strips
+            .iter()
+            .map(|s| {
+                let h = &lattice.panels[s.panels.end - 1].hinge;
+                h.as_ref().map(|h| (h.control, h.gain.to_bits()))
+            })
+            .collect();
+        let probe = Rings::new(
+            &lattice,
+            lattice.panels.iter().map(|p| p.corners).collect(),
+            Vec3::zeros(),
+        )?;
+        let eps = probe.te_panel.iter().map(|&j| probe.eps[j]).collect();
+        let wake = Wake::new(&te, &keys, eps);
         let n = lattice.controls.len();
+        let r_ref = lattice.reference.point;
         Ok(Simulation {
-            lattice,
             settings,
             inputs: Inputs::at_rest(n),
+            deformation: None,
+            started: false,
+            time: 0.0,
+            placement: Placement {
+                r0: Vec3::zeros(),
+                a_v: Matrix3::identity(),
+                r_ref,
+            },
+            te_offset: None,
+            rings: Some(probe),
+            ring_deflections: vec![0.0; n],
+            lu: None,
+            gamma: Vec::new(),
+            sigma: Vec::new(),
+            deflections: vec![0.0; n],
+            wake,
+            loads: Loads::default(),
+            delta_cp: Vec::new(),
+            lattice,
         })
     }
-    pub fn lattice(&self) -> &crate::lattice::Lattice {
+    pub fn lattice(&self) -> &Lattice {
         &self.lattice
     }
     pub fn settings(&self) -> &Settings {
@@ -198,33 +314,407 @@ impl Simulation {
     }
     /// Set the inputs held over the next step. Rejects non-finite values and a wrong
     /// number of deflections with `Error::Value` naming the input.
-    pub fn set_inputs(&mut self, inputs: &Inputs) -> crate::error::Result<()> {
+    pub fn set_inputs(&mut self, inputs: &Inputs) -> Result<()> {
+        validate_inputs(&self.lattice, inputs)?;
         self.inputs = inputs.clone();
         Ok(())
     }
     pub fn inputs(&self) -> &Inputs {
         &self.inputs
     }
+    /// Set (or clear) a prescribed deformation of the lattice (Eq. 3.11), held over
+    /// the next step like the inputs.
+    pub fn set_deformation(&mut self, deformation: Option<Deformation>) -> Result<()> {
+        if let Some(d) = &deformation {
+            let n = self.lattice.panels.len();
+            if d.displacement.len() != n || d.velocity.len() != n {
+                return Err(Error::Value(format!(
+                    "the deformation gives {} displacements and {} velocities for {n} panels",
+                    d.displacement.len(),
+                    d.velocity.len()
+                )));
+            }
+            if d.displacement
+                .iter()
+                .chain(&d.velocity)
+                .flatten()
+                .any(|v| !v.iter().all(|x| x.is_finite()))
+            {
+                return Err(Error::Value("the deformation is not finite".into()));
+            }
+        }
+        self.deformation = deformation;
+        Ok(())
+    }
     /// Solve at the current time for the current inputs (steady start or impulsive
     /// start per the settings) and return the loads; call once before `step`.
-    pub fn initialize(&mut self) -> crate::error::Result<Loads> {
-        todo!("solver")
+    pub fn initialize(&mut self) -> Result<Loads> {
+        let flight = FlightCondition::of(&self.inputs)?;
+        self.time = 0.0;
+        self.placement.r0 = Vec3::zeros();
+        self.placement.a_v = body_to_earth(&self.inputs.attitude);
+        self.te_offset = None;
+        self.wake.lay(Vec::new(), &[]);
+        self.deflections = self.inputs.deflections.clone();
+        self.build_rings()?;
+        if self.settings.steady_start && self.deformation.is_none() {
+            let s = steady::solve(&self.lattice, &self.inputs, self.settings.rho)?;
+            self.gamma = s.gamma;
+            self.loads = s.loads;
+            self.delta_cp = s.delta_cp;
+        } else {
+            // Impulsive start: no wake yet; the rings close at the trailing edge
+            // (the starting vortex), hence the large first lift (thesis Fig. 4.4).
+            let rhs = self.rhs(&[], None);
+            self.gamma = influence::solve(self.lu.as_ref().expect("factored"), &rhs)?;
+            let p = self.panel_loads_with(&flight, &[], None, None)?;
+            self.loads = p.loads;
+            self.delta_cp = p.delta_cp;
+        }
+        self.sigma = loads::sigma(self.rings(), &self.gamma);
+        self.started = true;
+        Ok(self.loads.clone())
     }
     /// Advance by `dt` > 0 holding the inputs: move, shed one wake row, solve, loads
     /// at t + dt. Non-finite results are an `Error::Solver`, never returned as loads.
-    pub fn step(&mut self, _dt: f64) -> crate::error::Result<Loads> {
-        todo!("solver")
+    /// On an error the state is left as it was before the call.
+    pub fn step(&mut self, dt: f64) -> Result<Loads> {
+        if !self.started {
+            return Err(Error::Solver("step called before initialize".into()));
+        }
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(Error::Solver(format!(
+                "the time step dt = {dt} must be finite and > 0"
+            )));
+        }
+        let lu = self.lu.take();
+        let mut next = self.clone();
+        self.lu = lu.clone();
+        next.lu = lu;
+        next.advance(dt)?;
+        *self = next;
+        Ok(self.loads.clone())
     }
     /// Loads of the last solve.
     pub fn loads(&self) -> &Loads {
-        todo!("solver")
+        &self.loads
+    }
+    /// Pressure jump coefficient of every panel in the last solve.
+    pub fn delta_cp(&self) -> &[f64] {
+        &self.delta_cp
+    }
+    /// Ring strengths of the last solve.
+    pub fn gamma(&self) -> &[f64] {
+        &self.gamma
+    }
+    /// The wing's vortex rings (aircraft axes) of the last solve.
+    pub fn rings(&self) -> &Rings {
+        self.rings
+            .as_ref()
+            .expect("rings are built by new/initialize")
+    }
+    /// The wake (earth frame).
+    pub fn wake(&self) -> &Wake {
+        &self.wake
+    }
+    /// Position and attitude of the aircraft in the earth frame.
+    pub fn placement(&self) -> &Placement {
+        &self.placement
     }
     /// Simulated time [s] since `initialize`.
     pub fn time(&self) -> f64 {
-        todo!("solver")
+        self.time
     }
     /// Number of wake vortex rings currently held.
     pub fn wake_panels(&self) -> usize {
-        todo!("solver")
+        self.wake.rings()
+    }
+
+    fn advance(&mut self, dt: f64) -> Result<()> {
+        let flight = FlightCondition::of(&self.inputs)?;
+        self.ensure_factored()?;
+        let first = self.te_offset.is_none();
+        let steady_start = self.settings.steady_start && self.deformation.is_none();
+        if first {
+            if steady_start {
+                self.fix_te_offset(dt, &flight)?;
+                self.lay_steady_wake(dt, &flight)?;
+            } else {
+                // the starting vortex of t0 lies at the trailing edge
+                let row = self.te_row();
+                self.wake.shed(row, Vec::new(), 0);
+            }
+        }
+        // 1. convect the wake with the velocities at t_n
+        if !self.wake.is_empty() {
+            let v = self.wake_velocities(&flight)?;
+            self.wake.convect(&v, dt);
+        }
+        if first && !steady_start {
+            self.fix_te_offset(dt, &flight)?;
+        }
+        // 2. move the aircraft
+        let a_v = body_to_earth(&self.inputs.attitude);
+        self.placement.r0 += a_v * Vec3::from(self.inputs.velocity) * dt;
+        self.placement.a_v = a_v;
+        self.time += dt;
+        // geometry at t_{n+1}
+        let delta_dot: Vec<f64> = self
+            .inputs
+            .deflections
+            .iter()
+            .zip(&self.deflections)
+            .map(|(a, b)| (a - b) / dt)
+            .collect();
+        self.deflections = self.inputs.deflections.clone();
+        if self.deformation.is_some() || self.ring_deflections != self.deflections {
+            self.build_rings()?;
+        }
+        // 3. shed
+        let g_te: Vec<f64> = self
+            .rings()
+            .te_panel
+            .iter()
+            .map(|&j| self.gamma[j])
+            .collect();
+        let row0 = self.te_row();
+        self.wake.shed(row0, g_te, self.settings.max_wake_rows);
+        // 4. solve
+        let wake_segments = self.wake.segments();
+        let rhs = self.rhs(&wake_segments, Some(&delta_dot));
+        self.gamma = influence::solve(self.lu.as_ref().expect("factored"), &rhs)?;
+        // 5. loads
+        let sigma = loads::sigma(self.rings(), &self.gamma);
+        let dsigma: Vec<f64> = sigma
+            .iter()
+            .zip(&self.sigma)
+            .map(|(a, b)| (a - b) / dt)
+            .collect();
+        self.sigma = sigma;
+        let p = self.panel_loads_with(&flight, &wake_segments, Some(&dsigma), Some(&delta_dot))?;
+        self.loads = p.loads;
+        self.delta_cp = p.delta_cp;
+        Ok(())
+    }
+
+    /// First step: the trailing-edge ring reaches K V dt behind the trailing edge
+    /// from now on (Eq. 3.7).
+    fn fix_te_offset(&mut self, dt: f64, flight: &FlightCondition) -> Result<()> {
+        self.te_offset = Some(Vec3::new(
+            self.settings.te_factor * flight.airspeed * dt,
+            0.0,
+            0.0,
+        ));
+        self.build_rings()
+    }
+
+    /// Steady start, first step: a flat discrete wake of rows spaced by the motion
+    /// over dt, whose strengths equal the trailing-edge strengths of a steady
+    /// solution that includes it (its strip influence folded into the matrix
+    /// columns of the trailing-edge panels), so the run starts trimmed.
+    fn lay_steady_wake(&mut self, dt: f64, flight: &FlightCondition) -> Result<()> {
+        let n_rows = if self.settings.max_wake_rows > 0 {
+            self.settings.max_wake_rows
+        } else {
+            (STEADY_START_SPANS * self.lattice.reference.span / (flight.airspeed * dt)).ceil()
+                as usize
+        };
+        let shift = (Vec3::from(self.inputs.wind_ned)
+            - self.placement.a_v * Vec3::from(self.inputs.velocity))
+            * dt;
+        let row0 = self.te_row();
+        let rows: Vec<Vec<Vec3>> = (0..=n_rows)
+            .map(|k| row0.iter().map(|p| p + shift * k as f64).collect())
+            .collect();
+        let n_strips = self.lattice.strips.len();
+        self.wake.lay(rows, &vec![1.0; n_strips]);
+        let to_g = |s: &Segment| Segment {
+            a: self.placement.to_aircraft(&s.a),
+            b: self.placement.to_aircraft(&s.b),
+            ..*s
+        };
+        let strip_wakes: Vec<Vec<Segment>> = (0..n_strips)
+            .map(|s| self.wake.strip_unit_segments(s).iter().map(to_g).collect())
+            .collect();
+        let rings = self.rings();
+        let mut m = influence::matrix(rings);
+        influence::add_wake_columns(&mut m, rings, &strip_wakes, self.settings.k_wake);
+        let lu = influence::factor(m)?;
+        let rhs = self.rhs(&[], None);
+        self.gamma = influence::solve(&lu, &rhs)?;
+        let g_te: Vec<f64> = self
+            .rings()
+            .te_panel
+            .iter()
+            .map(|&j| self.gamma[j])
+            .collect();
+        let rows: Vec<Vec<Vec3>> = (0..=n_rows).map(|k| self.wake.row(k).to_vec()).collect();
+        self.wake.lay(rows, &g_te);
+        self.sigma = loads::sigma(self.rings(), &self.gamma);
+        Ok(())
+    }
+
+    /// Rebuilds the rings for the current deflections, deformation and trailing-edge
+    /// offset, and refactors the influence matrix.
+    fn build_rings(&mut self) -> Result<()> {
+        let corners: Vec<[Vec3; 4]> = (0..self.lattice.panels.len())
+            .map(|i| {
+                let mut c = kinematics::deflected_corners(&self.lattice, i, &self.deflections);
+                if let Some(d) = &self.deformation {
+                    for (p, u) in c.iter_mut().zip(&d.displacement[i]) {
+                        *p += u;
+                    }
+                }
+                c
+            })
+            .collect();
+        let rings = Rings::new(
+            &self.lattice,
+            corners,
+            self.te_offset.unwrap_or_else(Vec3::zeros),
+        )?;
+        self.lu = Some(influence::factor(influence::matrix(&rings))?);
+        self.rings = Some(rings);
+        self.ring_deflections = self.deflections.clone();
+        Ok(())
+    }
+
+    /// Rebuilds the factorisation after a deserialisation.
+    fn ensure_factored(&mut self) -> Result<()> {
+        if self.lu.is_none() {
+            self.lu = Some(influence::factor(influence::matrix(self.rings()))?);
+        }
+        Ok(())
+    }
+
+    /// Back corners of the trailing-edge rings, as a wake vertex row (earth frame).
+    fn te_row(&self) -> Vec<Vec3> {
+        let rings = self.rings();
+        let te: Vec<(Vec3, Vec3)> = rings
+            .te_panel
+            .iter()
+            .map(|&j| {
+                let c = &rings.corners[j];
+                (
+                    self.placement.to_earth(&c[3]),
+                    self.placement.to_earth(&c[2]),
+                )
+            })
+            .collect();
+        self.wake.vertex_row(&te)
+    }
+
+    /// Velocity (G) of the air relative to the surface at point `p` of panel `i`
+    /// (s, t: its parametric position for the deformation velocity).
+    fn surface_air_velocity(
+        &self,
+        i: usize,
+        p: &Vec3,
+        st: (f64, f64),
+        delta_dot: Option<&[f64]>,
+    ) -> Vec3 {
+        let mut v = kinematics::air_velocity(&self.inputs, &self.lattice.reference.point, p);
+        if let (Some(h), Some(dd)) = (&self.lattice.panels[i].hinge, delta_dot) {
+            v -= kinematics::hinge_velocity(h, dd[h.control], p);
+        }
+        if let Some(d) = &self.deformation {
+            v -= kinematics::bilinear(&d.velocity[i], st.0, st.1);
+        }
+        v
+    }
+
+    /// Velocity (G) induced by the wake segments (earth frame) at aircraft points.
+    fn wake_induced(&self, points: &[Vec3], wake: &[Segment]) -> Vec<Vec3> {
+        if wake.is_empty() {
+            return vec![Vec3::zeros(); points.len()];
+        }
+        let pe: Vec<Vec3> = points.iter().map(|p| self.placement.to_earth(p)).collect();
+        kernel::induced(&pe, wake, self.settings.k_wake)
+            .iter()
+            .map(|v| self.placement.vec_to_g(v))
+            .collect()
+    }
+
+    /// Right-hand side (Eq. 3.14): -(v_air + v_wake) . n at every collocation point.
+    fn rhs(&self, wake: &[Segment], delta_dot: Option<&[f64]>) -> Vec<f64> {
+        let rings = self.rings();
+        let vw = self.wake_induced(&rings.colloc, wake);
+        (0..rings.len())
+            .map(|i| {
+                let v =
+                    self.surface_air_velocity(i, &rings.colloc[i], (0.75, 0.5), delta_dot) + vw[i];
+                -v.dot(&rings.normal[i])
+            })
+            .collect()
+    }
+
+    /// Loads (Eq. 3.15-3.20) with the local velocity at the load points.
+    fn panel_loads_with(
+        &self,
+        flight: &FlightCondition,
+        wake: &[Segment],
+        dsigma: Option<&[f64]>,
+        delta_dot: Option<&[f64]>,
+    ) -> Result<PanelLoads> {
+        let rings = self.rings();
+        let points = loads::load_points(rings);
+        let wing = kernel::induced(&points, &rings.segments(&self.gamma), 0.0);
+        let vw = self.wake_induced(&points, wake);
+        const ST: [(f64, f64); 3] = [(0.25, 0.5), (0.75, 1.0), (0.75, 0.0)];
+        let velocity: Vec<Vec3> = points
+            .iter()
+            .enumerate()
+            .map(|(k, p)| {
+                self.surface_air_velocity(k / 3, p, ST[k % 3], delta_dot) + wing[k] + vw[k]
+            })
+            .collect();
+        let p = loads::compute(
+            rings,
+            &self.gamma,
+            &velocity,
+            dsigma,
+            self.settings.rho,
+            &self.lattice.reference,
+            flight,
+        );
+        check_finite(&p.loads)?;
+        Ok(p)
+    }
+
+    /// Velocities (earth frame) of the wake vertices at the current time.
+    fn wake_velocities(&self, flight: &FlightCondition) -> Result<Vec<Vec3>> {
+        let points = self.wake.vertices();
+        let wind = Vec3::from(self.inputs.wind_ned);
+        if !self.settings.free_wake {
+            return Ok(vec![wind; points.len()]);
+        }
+        let wing: Vec<Segment> = self
+            .rings()
+            .segments(&self.gamma)
+            .iter()
+            .map(|s| Segment {
+                a: self.placement.to_earth(&s.a),
+                b: self.placement.to_earth(&s.b),
+                ..*s
+            })
+            .collect();
+        let vwing = kernel::induced(&points, &wing, self.settings.k_wing);
+        let vwake = kernel::induced(&points, &self.wake.segments(), self.settings.k_wake);
+        let limit = WAKE_BLOWUP * flight.airspeed;
+        let mut out = Vec::with_capacity(points.len());
+        for (a, b) in vwing.iter().zip(&vwake) {
+            let v = a + b;
+            if !(v.norm() < limit) {
+                return Err(Error::Solver(format!(
+                    "the free wake is blowing up (induced velocity {:.3e} m/s at a wake vertex, \
+                     airspeed {:.3} m/s); use larger core factors k_wing/k_wake (thesis 3.3.6), \
+                     a rigid wake or a different time step",
+                    v.norm(),
+                    flight.airspeed
+                )));
+            }
+            out.push(v + wind);
+        }
+        Ok(out)
     }
 }
