@@ -11,7 +11,7 @@
 //! a positive strength gives downwash inside the ring and lift along +n.
 
 use crate::error::{Error, Result};
-use crate::kernel::{self, Segment};
+use crate::kernel::{self, Segments};
 use crate::kinematics::bilinear;
 use crate::lattice::Lattice;
 use crate::Vec3;
@@ -112,7 +112,7 @@ impl Rings {
     }
 
     /// The wing's ring edges as merged segments with the strengths `gamma`.
-    pub fn segments(&self, gamma: &[f64]) -> Vec<Segment> {
+    pub fn segments(&self, gamma: &[f64]) -> Segments {
         let mut set = kernel::SegmentSet::new();
         for (j, c) in self.corners.iter().enumerate() {
             set.add_ring(c, gamma[j], self.eps[j]);
@@ -153,7 +153,7 @@ pub fn matrix(rings: &Rings) -> DMatrix<f64> {
 /// wake induces per unit strength (the steady wake rings carry the trailing-edge
 /// strength, 3.3.5). `strip_wakes[s]` are the unit-strength segments of strip s's
 /// wake, evaluated with core `k * eps`.
-pub fn add_wake_columns(m: &mut DMatrix<f64>, rings: &Rings, strip_wakes: &[Vec<Segment>], k: f64) {
+pub fn add_wake_columns(m: &mut DMatrix<f64>, rings: &Rings, strip_wakes: &[Segments], k: f64) {
     let cols: Vec<Vec<f64>> = strip_wakes
         .par_iter()
         .map(|segs| {

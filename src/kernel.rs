@@ -2,8 +2,8 @@
 //! core of the thesis (3.3.6, Eq. 3.24-3.26).
 //!
 //! Everything that induces velocity (wing rings, wake rings, Trefftz legs aside) is
-//! reduced to lists of [`Segment`]s; [`induced`] evaluates a list of segments at a
-//! list of points in parallel (rayon), one independent sum per point, so results do
+//! reduced to lists of [`Segment`]s (indexed as [`Segments`]); [`induced`]
+//! evaluates them at a list of points in parallel (rayon), one independent sum per point, so results do
 //! not depend on the thread count (bit-identical state continuations).
 
 use crate::Vec3;
@@ -57,18 +57,115 @@ pub struct Segment {
     pub eps: f64,
 }
 
-/// Velocities induced at all `points` by `segments`, each with core `k * eps`.
-pub fn induced(points: &[Vec3], segments: &[Segment], k: f64) -> Vec<Vec3> {
-    points
-        .par_iter()
-        .map(|p| {
-            segments.iter().fold(Vec3::zeros(), |acc, s| {
-                acc + segment(p, &s.a, &s.b, s.gamma, k * s.eps)
-            })
-        })
-        .collect()
+/// Segments in indexed form for fast evaluation: shared vertices are evaluated
+/// once per field point (their distance and unit direction), each edge then costs
+/// one cross product and one square root.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Segments {
+    vertices: Vec<Vec3>,
+    edges: Vec<Edge>,
 }
 
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Edge {
+    a: usize,
+    b: usize,
+    gamma: f64,
+    eps: f64,
+    r0: Vec3,
+    r0_norm: f64,
+}
+
+impl Segments {
+    /// Indexed form of `list` (vertices shared where bitwise equal).
+    pub fn from_list(list: &[Segment]) -> Segments {
+        let mut out = Segments::default();
+        let mut index: HashMap<[u64; 3], usize> = HashMap::new();
+        let mut vertex = |p: &Vec3, out: &mut Segments| {
+            *index.entry(key(p)).or_insert_with(|| {
+                out.vertices.push(*p);
+                out.vertices.len() - 1
+            })
+        };
+        for s in list {
+            let a = vertex(&s.a, &mut out);
+            let b = vertex(&s.b, &mut out);
+            let r0 = s.b - s.a;
+            out.edges.push(Edge {
+                a,
+                b,
+                gamma: s.gamma,
+                eps: s.eps,
+                r0,
+                r0_norm: r0.norm(),
+            });
+        }
+        out
+    }
+
+    /// The same segments with every vertex mapped by `f` (a change of frame).
+    pub fn map(&self, f: impl Fn(&Vec3) -> Vec3) -> Segments {
+        let vertices: Vec<Vec3> = self.vertices.iter().map(f).collect();
+        let edges = self
+            .edges
+            .iter()
+            .map(|e| {
+                let r0 = vertices[e.b] - vertices[e.a];
+                Edge {
+                    r0,
+                    r0_norm: r0.norm(),
+                    ..*e
+                }
+            })
+            .collect();
+        Segments { vertices, edges }
+    }
+
+    pub fn len(&self) -> usize {
+        self.edges.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.edges.is_empty()
+    }
+
+    /// Velocity induced at `p`, cores `k * eps`; `buf` is scratch space.
+    fn at(&self, p: &Vec3, k: f64, buf: &mut Vec<(Vec3, f64)>) -> Vec3 {
+        buf.clear();
+        buf.extend(self.vertices.iter().map(|v| {
+            let r = p - v;
+            (r, r.norm())
+        }));
+        let mut acc = Vec3::zeros();
+        for e in &self.edges {
+            let (r1, n1) = buf[e.a];
+            let (r2, n2) = buf[e.b];
+            if n1 < CUTOFF || n2 < CUTOFF {
+                continue;
+            }
+            let cross = r1.cross(&r2);
+            let cross_norm = cross.norm();
+            if cross_norm < CUTOFF * e.r0_norm || e.r0_norm == 0.0 {
+                continue;
+            }
+            let denom = cross_norm + k * e.eps * e.r0_norm;
+            let scale = e.gamma / FOUR_PI * e.r0.dot(&(r1 / n1 - r2 / n2)) / (denom * denom);
+            acc += cross * scale;
+        }
+        acc
+    }
+}
+
+/// Velocities induced at all `points` by `segments`, each with core `k * eps`.
+pub fn induced(points: &[Vec3], segments: &Segments, k: f64) -> Vec<Vec3> {
+    if segments.is_empty() {
+        return vec![Vec3::zeros(); points.len()];
+    }
+    points
+        .par_iter()
+        .map_init(Vec::new, |buf, p| segments.at(p, k, buf))
+        .collect()
+}
 fn key(p: &Vec3) -> [u64; 3] {
     [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]
 }
@@ -112,11 +209,13 @@ impl SegmentSet {
         }
     }
 
-    /// The merged segments with non-zero net strength.
-    pub fn finish(self) -> Vec<Segment> {
-        self.segments
+    /// The merged segments with non-zero net strength, indexed.
+    pub fn finish(self) -> Segments {
+        let list: Vec<Segment> = self
+            .segments
             .into_iter()
             .filter(|s| s.gamma != 0.0)
-            .collect()
+            .collect();
+        Segments::from_list(&list)
     }
 }

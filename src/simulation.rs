@@ -13,7 +13,7 @@
 
 use crate::error::{Error, Result};
 use crate::influence::{self, Rings};
-use crate::kernel::{self, Segment};
+use crate::kernel::{self, Segments};
 use crate::kinematics::{self, body_to_earth, Deformation, FlightCondition, Placement};
 use crate::lattice::Lattice;
 use crate::loads::{self, PanelLoads};
@@ -265,21 +265,13 @@ impl Simulation {
                 (c[3], c[2])
             })
             .collect();
-        let keys: Vec<Option<(usize, u64)>> = lattice
-            .strips
-            .iter()
-            .map(|s| {
-                let h = &lattice.panels[s.panels.end - 1].hinge;
-                h.as_ref().map(|h| (h.control, h.gain.to_bits()))
-            })
-            .collect();
         let probe = Rings::new(
             &lattice,
             lattice.panels.iter().map(|p| p.corners).collect(),
             Vec3::zeros(),
         )?;
         let eps = probe.te_panel.iter().map(|&j| probe.eps[j]).collect();
-        let wake = Wake::new(&te, &keys, eps);
+        let wake = Wake::new(&te, eps);
         let n = lattice.controls.len();
         let r_ref = lattice.reference.point;
         Ok(Simulation {
@@ -365,9 +357,9 @@ impl Simulation {
         } else {
             // Impulsive start: no wake yet; the rings close at the trailing edge
             // (the starting vortex), hence the large first lift (thesis Fig. 4.4).
-            let rhs = self.rhs(&[], None);
+            let rhs = self.rhs(&Segments::default(), None);
             self.gamma = influence::solve(self.lu.as_ref().expect("factored"), &rhs)?;
-            let p = self.panel_loads_with(&flight, &[], None, None)?;
+            let p = self.panel_loads_with(&flight, &Segments::default(), None, None)?;
             self.loads = p.loads;
             self.delta_cp = p.delta_cp;
         }
@@ -528,19 +520,18 @@ impl Simulation {
             .collect();
         let n_strips = self.lattice.strips.len();
         self.wake.lay(rows, &vec![1.0; n_strips]);
-        let to_g = |s: &Segment| Segment {
-            a: self.placement.to_aircraft(&s.a),
-            b: self.placement.to_aircraft(&s.b),
-            ..*s
-        };
-        let strip_wakes: Vec<Vec<Segment>> = (0..n_strips)
-            .map(|s| self.wake.strip_unit_segments(s).iter().map(to_g).collect())
+        let strip_wakes: Vec<Segments> = (0..n_strips)
+            .map(|s| {
+                self.wake
+                    .strip_unit_segments(s)
+                    .map(|p| self.placement.to_aircraft(p))
+            })
             .collect();
         let rings = self.rings();
         let mut m = influence::matrix(rings);
         influence::add_wake_columns(&mut m, rings, &strip_wakes, self.settings.k_wake);
         let lu = influence::factor(m)?;
-        let rhs = self.rhs(&[], None);
+        let rhs = self.rhs(&Segments::default(), None);
         self.gamma = influence::solve(&lu, &rhs)?;
         let g_te: Vec<f64> = self
             .rings()
@@ -624,7 +615,7 @@ impl Simulation {
     }
 
     /// Velocity (G) induced by the wake segments (earth frame) at aircraft points.
-    fn wake_induced(&self, points: &[Vec3], wake: &[Segment]) -> Vec<Vec3> {
+    fn wake_induced(&self, points: &[Vec3], wake: &Segments) -> Vec<Vec3> {
         if wake.is_empty() {
             return vec![Vec3::zeros(); points.len()];
         }
@@ -636,7 +627,7 @@ impl Simulation {
     }
 
     /// Right-hand side (Eq. 3.14): -(v_air + v_wake) . n at every collocation point.
-    fn rhs(&self, wake: &[Segment], delta_dot: Option<&[f64]>) -> Vec<f64> {
+    fn rhs(&self, wake: &Segments, delta_dot: Option<&[f64]>) -> Vec<f64> {
         let rings = self.rings();
         let vw = self.wake_induced(&rings.colloc, wake);
         (0..rings.len())
@@ -652,7 +643,7 @@ impl Simulation {
     fn panel_loads_with(
         &self,
         flight: &FlightCondition,
-        wake: &[Segment],
+        wake: &Segments,
         dsigma: Option<&[f64]>,
         delta_dot: Option<&[f64]>,
     ) -> Result<PanelLoads> {
@@ -688,16 +679,10 @@ impl Simulation {
         if !self.settings.free_wake {
             return Ok(vec![wind; points.len()]);
         }
-        let wing: Vec<Segment> = self
+        let wing = self
             .rings()
             .segments(&self.gamma)
-            .iter()
-            .map(|s| Segment {
-                a: self.placement.to_earth(&s.a),
-                b: self.placement.to_earth(&s.b),
-                ..*s
-            })
-            .collect();
+            .map(|p| self.placement.to_earth(p));
         let vwing = kernel::induced(&points, &wing, self.settings.k_wing);
         let vwake = kernel::induced(&points, &self.wake.segments(), self.settings.k_wake);
         let limit = WAKE_BLOWUP * flight.airspeed;

@@ -6,7 +6,7 @@
 
 use crate::error::Result;
 use crate::influence::{self, Rings};
-use crate::kernel::{self, Segment};
+use crate::kernel::{self, SegmentSet, Segments};
 use crate::kinematics::{self, b_to_g, FlightCondition};
 use crate::lattice::Lattice;
 use crate::loads;
@@ -34,38 +34,27 @@ pub fn free_stream_direction(flight: &FlightCondition) -> Vec3 {
     b_to_g(&(-flight.x_w))
 }
 
-/// The unit-strength wake ring of each strip, from the trailing edge of `rings`
-/// over `length` along `d`, as segments (eps of the strip's trailing-edge panel).
-pub fn strip_wakes(rings: &Rings, d: &Vec3, length: f64) -> Vec<Vec<Segment>> {
+/// The wake ring of each strip, from the trailing edge of `rings` over `length`
+/// along `d`, with strength `gamma(trailing-edge panel)` (eps of that panel).
+pub fn strip_wakes(
+    rings: &Rings,
+    d: &Vec3,
+    length: f64,
+    gamma: impl Fn(usize) -> f64,
+) -> Vec<Segments> {
     rings
         .te_panel
         .iter()
         .map(|&j| {
             let c = &rings.corners[j];
             let (a, b) = (c[3], c[2]);
-            let ring = [a, b, b + d * length, a + d * length];
-            (0..4)
-                .map(|e| Segment {
-                    a: ring[e],
-                    b: ring[(e + 1) % 4],
-                    gamma: 1.0,
-                    eps: rings.eps[j],
-                })
-                .collect()
-        })
-        .collect()
-}
-
-/// Scales unit-strength strip wakes by the trailing-edge strengths.
-pub fn scaled_wakes(rings: &Rings, wakes: &[Vec<Segment>], gamma: &[f64]) -> Vec<Segment> {
-    wakes
-        .iter()
-        .zip(&rings.te_panel)
-        .flat_map(|(segs, &j)| {
-            segs.iter().map(move |s| Segment {
-                gamma: s.gamma * gamma[j],
-                ..*s
-            })
+            let mut set = SegmentSet::new();
+            set.add_ring(
+                &[a, b, b + d * length, a + d * length],
+                gamma(j),
+                rings.eps[j],
+            );
+            set.finish()
         })
         .collect()
 }
@@ -81,7 +70,8 @@ pub fn solve(lattice: &Lattice, inputs: &Inputs, rho: f64) -> Result<SteadySolut
         .collect();
     let rings = Rings::new(lattice, corners, Vec3::zeros())?;
     let d = free_stream_direction(&flight);
-    let wakes = strip_wakes(&rings, &d, WAKE_SPANS * lattice.reference.span);
+    let length = WAKE_SPANS * lattice.reference.span;
+    let wakes = strip_wakes(&rings, &d, length, |_| 1.0);
     let mut m = influence::matrix(&rings);
     influence::add_wake_columns(&mut m, &rings, &wakes, 0.0);
     let lu = influence::factor(m)?;
@@ -96,7 +86,12 @@ pub fn solve(lattice: &Lattice, inputs: &Inputs, rho: f64) -> Result<SteadySolut
 
     let points = loads::load_points(&rings);
     let wing = kernel::induced(&points, &rings.segments(&gamma), 0.0);
-    let wake = kernel::induced(&points, &scaled_wakes(&rings, &wakes, &gamma), 0.0);
+    let mut wake = vec![Vec3::zeros(); points.len()];
+    for segs in strip_wakes(&rings, &d, length, |j| gamma[j]) {
+        for (w, v) in wake.iter_mut().zip(kernel::induced(&points, &segs, 0.0)) {
+            *w += v;
+        }
+    }
     let velocity: Vec<Vec3> = points
         .iter()
         .zip(wing.iter().zip(&wake))

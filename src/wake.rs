@@ -5,10 +5,10 @@
 //! (Kelvin, Eq. 2.29). Adjacent strips share their wake vertices where their
 //! trailing-edge corners coincide (and move alike), so the sheet has no gaps.
 
-use crate::kernel::{Segment, SegmentSet};
+use crate::kernel::{SegmentSet, Segments};
 use crate::Vec3;
 use serde::{Deserialize, Serialize};
-use std::collections::VecDeque;
+use std::collections::{HashMap, VecDeque};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Wake {
@@ -24,28 +24,29 @@ pub struct Wake {
 }
 
 impl Wake {
-    /// An empty wake for strips whose trailing-edge corners `(a, b)` (aircraft
-    /// axes) are given; `shareable[s]` tells which strip pairs may share a vertex
-    /// (the key: strips whose corners move alike, e.g. same control surface).
-    pub fn new(te: &[(Vec3, Vec3)], share_key: &[Option<(usize, u64)>], eps: Vec<f64>) -> Wake {
+    /// An empty wake for strips whose trailing-edge corners `(a, b)` are given
+    /// (aircraft axes, undeflected lattice): strips share a wake vertex where these
+    /// corners are bitwise equal. The sheet stays continuous at the side edge of a
+    /// deflected control surface (the shared vertex follows the first strip; the
+    /// neighbour's trailing-edge corner is off it by the small deflection gap),
+    /// rather than shedding two nearly coincident free vortex lines there, which a
+    /// free wake without wake core (k_wake = 0) cannot resolve.
+    pub fn new(te: &[(Vec3, Vec3)], eps: Vec<f64>) -> Wake {
         let mut strip_vertices = Vec::with_capacity(te.len());
-        let mut seen: Vec<(Vec3, Option<(usize, u64)>, usize)> = Vec::new();
-        let mut n = 0;
-        let mut vertex = |p: &Vec3, key: Option<(usize, u64)>| {
-            if let Some((_, _, i)) = seen.iter().find(|(q, k, _)| q == p && *k == key) {
-                *i
-            } else {
-                seen.push((*p, key, n));
-                n += 1;
-                n - 1
-            }
+        let mut index: HashMap<[u64; 3], usize> = HashMap::new();
+        let mut vertex = |p: &Vec3| {
+            let n = index.len();
+            *index
+                .entry([p.x.to_bits(), p.y.to_bits(), p.z.to_bits()])
+                .or_insert(n)
         };
-        for ((a, b), key) in te.iter().zip(share_key) {
-            strip_vertices.push([vertex(a, *key), vertex(b, *key)]);
+        for (a, b) in te {
+            strip_vertices.push([vertex(a), vertex(b)]);
         }
+        let n_vertices = index.len();
         Wake {
             strip_vertices,
-            n_vertices: n,
+            n_vertices,
             eps,
             rows: VecDeque::new(),
             gamma: VecDeque::new(),
@@ -133,7 +134,7 @@ impl Wake {
 
     /// The rings of strip `s` with unit strength, as segments (for folding a
     /// uniform-strength wake into the influence matrix).
-    pub fn strip_unit_segments(&self, s: usize) -> Vec<Segment> {
+    pub fn strip_unit_segments(&self, s: usize) -> Segments {
         let mut set = SegmentSet::new();
         for k in 0..self.gamma.len() {
             set.add_ring(&self.ring(k, s), 1.0, self.eps[s]);
@@ -142,7 +143,7 @@ impl Wake {
     }
 
     /// All wake rings with their strengths, shared edges merged.
-    pub fn segments(&self) -> Vec<Segment> {
+    pub fn segments(&self) -> Segments {
         let mut set = SegmentSet::new();
         for (k, g) in self.gamma.iter().enumerate() {
             for (s, gs) in g.iter().enumerate() {

@@ -142,3 +142,83 @@ fn symmetric_wing_without_sideslip_has_no_lateral_loads() {
     assert!(s.cy.abs() < 1e-12 && s.cl_roll.abs() < 1e-12 && s.cn.abs() < 1e-12);
     assert!(s.cl > 0.3);
 }
+
+/// Thesis 4.1: tapered flat plate, quarter-chord sweep 35 deg, AR 4, symmetric flaps
+/// at 5.73 deg, 10 chordwise x 16 spanwise panels (per half). The thesis does not
+/// give the taper or the flap layout; here taper 0.5, a 30 % chord flap from 25 % to
+/// 75 % semispan.
+fn flapped_wing() -> uvlm::lattice::Lattice {
+    let (cr, taper, s) = (1.0, 0.5, 1.5); // b = 3, S = 2.25: AR 4
+    let tan_le = 35f64.to_radians().tan() + (cr - taper * cr) / (4.0 * s);
+    let flap = common::Flap {
+        chord_fraction: 0.3,
+        panels: 3,
+        y_in: 0.25 * s,
+        y_out: 0.75 * s,
+    };
+    wing(
+        &trapezoid(s, cr, taper * cr, tan_le, 16, false),
+        10,
+        Some(flap),
+        reference(2.25, 0.75, 3.0, [0.0; 3]),
+    )
+}
+
+#[test]
+fn flapped_swept_wing_pressure_peaks_at_the_hinge() {
+    let l = flapped_wing();
+    let mut inputs = level_flight(10.0, 0.0, 1);
+    inputs.deflections[0] = 5.73f64.to_radians();
+    let sol = solve(&l, &inputs, RHO).unwrap();
+    // strip at mid-flap on the right half: y in (0.5 s, 0.5625 s)
+    let strip = l.strips.iter().position(|st| {
+        let c = &l.panels[st.panels.start].corners;
+        c[0].y >= 0.75 - 1e-9 && c[0].y < 0.8
+    });
+    let st = &l.strips[strip.unwrap()];
+    let cp: Vec<f64> = st.panels.clone().map(|i| sol.delta_cp[i]).collect();
+    eprintln!(
+        "flap 5.73 deg: CL {:.4}, delta_cp at mid-flap {cp:.3?}",
+        sol.loads.cl
+    );
+    let hinge = 7; // first flap row
+    let peak = (2..10).max_by(|&a, &b| cp[a].total_cmp(&cp[b])).unwrap();
+    assert!(peak == hinge || peak == hinge - 1, "peak at row {peak}");
+    assert!(
+        cp[hinge - 2] < cp[hinge - 1] && cp[hinge] > cp[hinge + 1] && cp[hinge + 1] > cp[hinge + 2]
+    );
+    assert!(
+        cp[9] < 0.35 * cp[peak],
+        "no decay toward the trailing edge: {cp:?}"
+    );
+    assert!(sol.loads.cl > 0.0);
+    // symmetric flaps: no lateral loads
+    assert!(
+        sol.loads.cy.abs() < 1e-12 && sol.loads.cl_roll.abs() < 1e-12 && sol.loads.cn.abs() < 1e-12
+    );
+}
+
+#[test]
+fn flapped_wing_steady_start_stays_trimmed() {
+    use uvlm::simulation::{Settings, Simulation};
+    let l = flapped_wing();
+    let mut inputs = level_flight(10.0, 2f64.to_radians(), 1);
+    inputs.deflections[0] = 5.73f64.to_radians();
+    let steady = solve(&l, &inputs, RHO).unwrap().loads.cl;
+    let mut sim = Simulation::new(
+        l,
+        Settings {
+            max_wake_rows: 200,
+            ..Settings::default()
+        },
+    )
+    .unwrap();
+    sim.set_inputs(&inputs).unwrap();
+    sim.initialize().unwrap();
+    // 200 rows of U dt = 0.1 m: a wake of 6.7 spans
+    for _ in 0..5 {
+        let cl = sim.step(0.01).unwrap().cl;
+        eprintln!("flapped wing, steady start: CL {cl:.5} (steady {steady:.5})");
+        assert!((cl / steady - 1.0).abs() < 0.01, "{cl} vs {steady}");
+    }
+}

@@ -1,0 +1,316 @@
+//! Unsteady solution against independent references (issue 2, Validation): the
+//! steady solver, Wagner (Jones), Theodorsen, Kelvin's theorem.
+
+mod common;
+use common::{level_flight, reference, trapezoid, wing};
+use std::f64::consts::{PI, TAU};
+use uvlm::lattice::Lattice;
+use uvlm::motion::{run, Harmonic, Motion};
+use uvlm::simulation::{Settings, Simulation};
+
+fn rectangle(ar: f64, nx: usize, ny: usize, cosine: bool) -> Lattice {
+    wing(
+        &trapezoid(ar / 2.0, 1.0, 1.0, 0.0, ny, cosine),
+        nx,
+        None,
+        reference(ar, 1.0, ar, [0.25, 0.0, 0.0]),
+    )
+}
+
+fn impulsive(free_wake: bool) -> Settings {
+    Settings {
+        free_wake,
+        steady_start: false,
+        max_wake_rows: 0,
+        ..Settings::default()
+    }
+}
+
+/// Jones' approximation of Wagner's function, s in semichords.
+fn wagner(s: f64) -> f64 {
+    1.0 - 0.165 * (-0.0455 * s).exp() - 0.335 * (-0.3 * s).exp()
+}
+
+#[test]
+fn sudden_start_settles_on_steady_and_beats_wagner() {
+    // thesis 4.2: flat rectangular wings at 5 deg, 4 chordwise panels, U dt / c = 1/16;
+    // rigid wake (for speed), run until the wake is several spans long.
+    let dt = 1.0 / 16.0;
+    for (ar, chords) in [(4.0, 14.0), (8.0, 24.0), (12.0, 30.0), (20.0, 40.0)] {
+        let l = rectangle(ar, 4, 8, false);
+        let inputs = level_flight(1.0, 5f64.to_radians(), 0);
+        let steady = uvlm::steady::solve(&l, &inputs, 1.225).unwrap().loads.cl;
+        let mut sim = Simulation::new(l, impulsive(false)).unwrap();
+        sim.set_inputs(&inputs).unwrap();
+        sim.initialize().unwrap();
+        let steps = (chords / dt) as usize;
+        let mut slowest = f64::INFINITY;
+        let mut cl = 0.0;
+        for k in 1..=steps {
+            cl = sim.step(dt).unwrap().cl;
+            let s = 2.0 * k as f64 * dt; // semichords travelled
+            if s >= 1.0 {
+                slowest = slowest.min(cl / steady - wagner(s));
+            }
+        }
+        eprintln!("sudden start AR {ar}: CL {cl:.5} steady {steady:.5} ({:+.3} %), min CL/CL_ss - phi(s) = {slowest:.4}", 100.0 * (cl / steady - 1.0));
+        assert!((cl / steady - 1.0).abs() < 0.01);
+        assert!(slowest > 0.0, "AR {ar} approaches slower than Wagner");
+    }
+}
+
+/// Theodorsen's lift for heave h = h0 sin wt (h up) of a 2-D flat plate:
+/// (|CL|, phase) with C(k) from Bessel functions (integral representations).
+fn theodorsen_heave(k: f64, h_over_semichord: f64) -> (f64, f64) {
+    fn simpson(f: impl Fn(f64) -> f64, a: f64, b: f64, n: usize) -> f64 {
+        let h = (b - a) / n as f64;
+        let w = |i: usize| {
+            if i == 0 || i == n {
+                1.0
+            } else if i % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            }
+        };
+        (0..=n).map(|i| w(i) * f(a + i as f64 * h)).sum::<f64>() * h / 3.0
+    }
+    let j = |n: f64| simpson(|t| (n * t - k * t.sin()).cos(), 0.0, PI, 4000) / PI;
+    let y = |n: f64| {
+        let sign = if n == 0.0 { 1.0 } else { -1.0 };
+        simpson(|t| (k * t.sin() - n * t).sin(), 0.0, PI, 4000) / PI
+            - simpson(
+                |t| ((n * t).exp() + sign * (-n * t).exp()) * (-k * t.sinh()).exp(),
+                0.0,
+                12.0,
+                40000,
+            ) / PI
+    };
+    // C = H1 / (H1 + i H0), H_n = J_n - i Y_n
+    let (h1r, h1i, h0r, h0i) = (j(1.0), -y(1.0), j(0.0), -y(0.0));
+    let (dr, di) = (h1r - h0i, h1i + h0r);
+    let d2 = dr * dr + di * di;
+    let (cr, ci) = ((h1r * dr + h1i * di) / d2, (h1i * dr - h1r * di) / d2);
+    // CL = -i pi k^2 h/b - 2 pi k C h/b, relative to h = Re(-i h0 e^{iwt})
+    let (re, im) = (
+        -2.0 * PI * k * cr * h_over_semichord,
+        -PI * k * k * h_over_semichord - 2.0 * PI * k * ci * h_over_semichord,
+    );
+    (re.hypot(im), im.atan2(re) + PI / 2.0)
+}
+
+#[test]
+fn heave_matches_theodorsen_at_high_aspect_ratio() {
+    let (k, c, u) = (0.5, 1.0, 1.0);
+    let (amp, phase) = theodorsen_heave(k, 0.2);
+    assert!((amp - 0.381).abs() < 1e-3 && (phase.to_degrees() + 80.6).abs() < 0.1);
+    let omega = 2.0 * k * u / c;
+    let steps_per = 100;
+    let dt = TAU / omega / steps_per as f64; // U dt / c = 0.0628, close to 1/16
+    let motion = Motion {
+        speed: u,
+        heave: Some(Harmonic {
+            amplitude: 0.1 * c,
+            frequency: omega / TAU,
+        }),
+        ..Motion::default()
+    };
+    let mut sim = Simulation::new(rectangle(50.0, 4, 12, true), impulsive(false)).unwrap();
+    let h = run(&mut sim, &motion, dt, 2 * steps_per).unwrap();
+    let (mut a, mut b) = (0.0, 0.0);
+    for s in &h[steps_per + 1..] {
+        a += s.loads.cl * (omega * s.time).sin() * 2.0 / steps_per as f64;
+        b += s.loads.cl * (omega * s.time).cos() * 2.0 / steps_per as f64;
+    }
+    let (m_amp, m_phase) = (a.hypot(b), b.atan2(a));
+    eprintln!(
+        "heave k = 0.5, AR 50: |CL| {m_amp:.4} (Theodorsen {amp:.4}), phase {:.2} deg ({:.2})",
+        m_phase.to_degrees(),
+        phase.to_degrees()
+    );
+    assert!((m_amp / amp - 1.0).abs() < 0.1);
+    assert!((m_phase / phase - 1.0).abs() < 0.1);
+}
+
+#[test]
+fn kelvin_shed_circulation_equals_trailing_edge_change() {
+    // Heave with a free wake: each new wake ring row carries the trailing-edge
+    // strengths of the previous solve and keeps them while it convects, so the
+    // spanwise vortex shed at the trailing edge, Gamma_w(0) - Gamma_w(1), equals the
+    // change of the trailing-edge circulation over the step.
+    let l = rectangle(4.0, 4, 6, false);
+    let motion = Motion {
+        speed: 10.0,
+        alpha: 0.05,
+        heave: Some(Harmonic {
+            amplitude: 0.1,
+            frequency: 1.0,
+        }),
+        ..Motion::default()
+    };
+    let mut sim = Simulation::new(l, impulsive(true)).unwrap();
+    let n = sim.lattice().controls.len();
+    sim.set_inputs(&motion.inputs(0.0, n).unwrap()).unwrap();
+    sim.initialize().unwrap();
+    let te = sim.rings().te_panel.clone();
+    let mut history: Vec<Vec<f64>> = vec![te.iter().map(|&j| sim.gamma()[j]).collect()];
+    let mut previous_rows: Vec<Vec<f64>> = Vec::new();
+    for k in 1..=12 {
+        sim.set_inputs(&motion.inputs(k as f64 * 0.01, n).unwrap())
+            .unwrap();
+        sim.step(0.01).unwrap();
+        let w = sim.wake();
+        let rows: Vec<Vec<f64>> = (0..w.ring_rows())
+            .map(|r| w.strengths(r).to_vec())
+            .collect();
+        assert_eq!(rows.len(), k);
+        for s in 0..te.len() {
+            let shed = rows[0][s] - rows.get(1).map_or(0.0, |r| r[s]);
+            let change = history[k - 1][s] - history.get(k.wrapping_sub(2)).map_or(0.0, |h| h[s]);
+            assert!((shed - change).abs() <= 1e-14 * history[k - 1][s].abs().max(1.0));
+        }
+        for (r, old) in previous_rows.iter().enumerate() {
+            assert_eq!(&rows[r + 1], old, "ring strengths change while convecting");
+        }
+        history.push(te.iter().map(|&j| sim.gamma()[j]).collect());
+        previous_rows = rows;
+    }
+}
+
+#[test]
+fn free_wake_agrees_with_rigid_at_first_and_rolls_up_at_the_tips() {
+    let l = rectangle(4.0, 4, 8, false);
+    let inputs = level_flight(1.0, 8f64.to_radians(), 0);
+    let dt = 1.0 / 16.0;
+    let mut sims: Vec<Simulation> = [false, true]
+        .iter()
+        .map(|&free| {
+            let mut s = Simulation::new(l.clone(), impulsive(free)).unwrap();
+            s.set_inputs(&inputs).unwrap();
+            s.initialize().unwrap();
+            s
+        })
+        .collect();
+    for k in 1..=64 {
+        let rigid = sims[0].step(dt).unwrap().cl;
+        let free = sims[1].step(dt).unwrap().cl;
+        if k <= 8 || k % 8 == 0 {
+            eprintln!(
+                "step {k}: rigid {rigid:.5} free {free:.5} ({:+.3} %)",
+                100.0 * (free / rigid - 1.0)
+            );
+        }
+        if k <= 8 {
+            assert!(
+                (free / rigid - 1.0).abs() < 1e-2,
+                "step {k}: rigid {rigid} free {free}"
+            );
+        }
+    }
+    // tip vertex of the right tip (last vertex of a row) relative to its inboard
+    // neighbour, 3 chords behind the trailing edge
+    let row = 48;
+    let rel = |s: &Simulation| {
+        let r = s.wake().row(row);
+        let n = r.len();
+        (r[n - 1].y - r[n - 2].y, r[n - 1].z - r[n - 2].z, r[n - 1].y)
+    };
+    let (rigid, free) = (rel(&sims[0]), rel(&sims[1]));
+    eprintln!("tip vertex vs inboard neighbour: rigid {rigid:?}, free {free:?}");
+    assert!(free.2 < rigid.2 - 0.01, "free tip vertex not inboard");
+    assert!(
+        free.1 < rigid.1 - 0.01,
+        "free tip vertex not above the sheet"
+    );
+}
+
+#[test]
+fn steady_start_has_no_spike() {
+    let l = rectangle(6.0, 4, 8, false);
+    let inputs = level_flight(30.0, 4f64.to_radians(), 0);
+    let steady = uvlm::steady::solve(&l, &inputs, 1.225).unwrap().loads.cl;
+    for free_wake in [false, true] {
+        let mut sim = Simulation::new(
+            l.clone(),
+            Settings {
+                free_wake,
+                max_wake_rows: 60,
+                ..Settings::default()
+            },
+        )
+        .unwrap();
+        sim.set_inputs(&inputs).unwrap();
+        let c0 = sim.initialize().unwrap().cl;
+        assert!((c0 / steady - 1.0).abs() < 1e-12);
+        for _ in 0..20 {
+            let cl = sim.step(0.005).unwrap().cl;
+            assert!(
+                (cl / steady - 1.0).abs() < 0.01,
+                "free {free_wake}: {cl} vs {steady}"
+            );
+        }
+        assert_eq!(sim.wake_panels(), 60 * 16);
+    }
+}
+
+#[test]
+fn saved_state_continues_bit_identically() {
+    let l = rectangle(4.0, 3, 4, false);
+    let motion = Motion {
+        speed: 20.0,
+        alpha: 0.05,
+        pitch: Some(Harmonic {
+            amplitude: 0.05,
+            frequency: 2.0,
+        }),
+        ..Motion::default()
+    };
+    let mut sim = Simulation::new(
+        l,
+        Settings {
+            max_wake_rows: 8,
+            ..Settings::default()
+        },
+    )
+    .unwrap();
+    run(&mut sim, &motion, 0.01, 10).unwrap();
+    let json = serde_json::to_string(&sim).unwrap();
+    let mut copies = vec![
+        sim.clone(),
+        serde_json::from_str::<Simulation>(&json).unwrap(),
+    ];
+    for k in 11..=20 {
+        let i = motion.inputs(k as f64 * 0.01, 0).unwrap();
+        sim.set_inputs(&i).unwrap();
+        let a = sim.step(0.01).unwrap();
+        for (n, c) in copies.iter_mut().enumerate() {
+            c.set_inputs(&i).unwrap();
+            assert_eq!(c.step(0.01).unwrap(), a, "copy {n} (0 clone, 1 JSON)");
+        }
+    }
+    assert_eq!(sim.wake_panels(), 8 * 8);
+}
+
+#[test]
+fn bad_steps_and_inputs_are_clear_errors() {
+    let mut sim = Simulation::new(rectangle(4.0, 2, 2, false), Settings::default()).unwrap();
+    sim.set_inputs(&level_flight(10.0, 0.1, 0)).unwrap();
+    sim.initialize().unwrap();
+    for dt in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        assert!(matches!(sim.step(dt), Err(uvlm::error::Error::Solver(_))));
+    }
+    let mut bad = level_flight(10.0, 0.1, 0);
+    bad.velocity[1] = f64::NAN;
+    assert!(matches!(
+        sim.set_inputs(&bad),
+        Err(uvlm::error::Error::Value(_))
+    ));
+    sim.set_inputs(&level_flight(0.0, 0.0, 0)).unwrap();
+    assert!(matches!(sim.step(0.01), Err(uvlm::error::Error::Value(_))));
+    // the failed step left the state intact
+    sim.set_inputs(&level_flight(10.0, 0.1, 0)).unwrap();
+    assert!(sim.step(0.01).unwrap().cl > 0.0);
+    let mut s = Settings::default();
+    s.rho = -1.0;
+    assert!(Simulation::new(rectangle(4.0, 2, 2, false), s).is_err());
+}
