@@ -1,1 +1,34 @@
-//! FMI 2.0 Co-Simulation adapter (to be written).
+//! FMI 2.0 Co-Simulation adapter: a thin layer over [`crate::simulation::Simulation`].
+//!
+//! - [`variables`]: THE variable table (one per aircraft), from which the C API
+//!   resolves value references and the XML and HTML are generated.
+//! - [`model`]: aircraft + lattice + table + GUID; read by `fmu-build` from the
+//!   user's file and by the FMU from its `resources/` at fmi2Instantiate.
+//! - [`model_description`], [`documentation`]: the generated files of the FMU.
+//!
+//! The adapter holds no global state: every instance owns its model, values and
+//! simulation, so instances in one process (and in several threads) are independent.
+
+pub mod documentation;
+pub mod model;
+pub mod model_description;
+pub mod types;
+pub mod variables;
+
+pub use model::Model;
+
+/// Log categories of the FMU, `(name, description)`, as declared in the XML.
+pub const LOG_CATEGORIES: [(&str, &str); 3] = [
+    (
+        "logStatusError",
+        "Errors: misuse of the API, invalid values, solver failures (logged unless this category is switched off)",
+    ),
+    (
+        "logStatusWarning",
+        "Warnings: requests the FMU ignores or adjusts (needs debug logging on)",
+    ),
+    (
+        "logAll",
+        "Trace of every API call and its result (needs debug logging on)",
+    ),
+];

@@ -1,0 +1,213 @@
+//! Packaging of an aircraft as an FMI 2.0 Co-Simulation FMU (issue 3):
+//!
+//! ```text
+//! name.fmu
+//! ├── modelDescription.xml            generated from the variable table
+//! ├── binaries/linux64/<id>.so        the uvlm cdylib (libuvlm.so)
+//! ├── documentation/index.html        generated from the variable table
+//! └── resources/                      the aircraft file and every file it reads,
+//!     ├── fmu-aircraft.txt            with their relative layout kept; the manifest
+//!     └── ...                         names the aircraft file
+//! ```
+//!
+//! The aircraft is read and checked first ([`Model::load`]), so a bad file fails the
+//! build with the parser's message before anything is written.
+
+use std::io::Write;
+use std::path::{Component, Path, PathBuf};
+use uvlm::error::{Error, Result};
+use uvlm::fmi::model::AIRCRAFT_MANIFEST;
+use uvlm::fmi::{documentation, model_description, Model};
+use zip::write::SimpleFileOptions;
+
+/// Root of the workspace this tool was built in.
+pub fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
+}
+
+/// The default aircraft of the FMU.
+pub fn default_aircraft() -> PathBuf {
+    workspace_root().join("aircraft").join("transport.toml")
+}
+
+/// Cargo's target directory of the workspace (`CARGO_TARGET_DIR` or `target/`).
+pub fn target_dir() -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| workspace_root().join("target"))
+}
+
+/// Default output: `target/fmu/<modelIdentifier>.fmu`.
+pub fn default_output(model: &Model) -> PathBuf {
+    target_dir()
+        .join("fmu")
+        .join(format!("{}.fmu", model.model_identifier))
+}
+
+/// Build the release cdylib with cargo (a no-op when it is up to date) and return
+/// `target/release/libuvlm.so`.
+pub fn build_library() -> Result<PathBuf> {
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let status = std::process::Command::new(&cargo)
+        .args([
+            "build",
+            "--release",
+            "--lib",
+            "-p",
+            "uvlm",
+            "--manifest-path",
+        ])
+        .arg(workspace_root().join("Cargo.toml"))
+        .status()
+        .map_err(|e| Error::Other(format!("cannot run {}: {e}", cargo.to_string_lossy())))?;
+    if !status.success() {
+        return Err(Error::Other(format!(
+            "building the uvlm library failed ({status})"
+        )));
+    }
+    let lib = target_dir().join("release").join("libuvlm.so");
+    if lib.is_file() {
+        Ok(lib)
+    } else {
+        Err(Error::Other(format!("{} was not built", lib.display())))
+    }
+}
+
+/// Where the aircraft file and its resource files go below `resources/`.
+/// Relative paths with leading `..` (an airfoil folder beside the aircraft's
+/// folder) keep working: the aircraft file is nested under as many of its own
+/// parent folder names as the paths climb.
+pub fn resource_layout(model: &Model) -> Result<(String, Vec<(PathBuf, String)>)> {
+    let mut climb = 0usize;
+    for rel in &model.resource_files {
+        let mut level = 0isize;
+        for c in rel.components() {
+            match c {
+                Component::Normal(_) => level += 1,
+                Component::ParentDir => level -= 1,
+                Component::CurDir => {}
+                Component::RootDir | Component::Prefix(_) => {
+                    return Err(Error::Input(format!(
+                        "{}: resource file {} must be given relative to the aircraft file",
+                        model.aircraft_file.display(),
+                        rel.display()
+                    )))
+                }
+            }
+            climb = climb.max(usize::try_from(-level).unwrap_or(0));
+        }
+    }
+    let dir = std::fs::canonicalize(&model.aircraft_file)
+        .map_err(|e| Error::Input(format!("{}: {e}", model.aircraft_file.display())))?;
+    let names: Vec<String> = dir
+        .parent()
+        .into_iter()
+        .flat_map(|p| p.components())
+        .filter_map(|c| match c {
+            Component::Normal(n) => Some(n.to_string_lossy().into_owned()),
+            _ => None,
+        })
+        .collect();
+    if names.len() < climb {
+        return Err(Error::Input(format!(
+            "{}: a resource path climbs above the file system root",
+            model.aircraft_file.display()
+        )));
+    }
+    let base: Vec<String> = names[names.len() - climb..].to_vec();
+    let file_name = dir
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "aircraft.toml".into());
+    let join = |parts: &[String]| parts.join("/");
+    let aircraft_rel = join(&[base.clone(), vec![file_name]].concat());
+    let mut files = Vec::new();
+    for (rel, src) in model.resource_files.iter().zip(model.resource_paths()) {
+        let mut stack = base.clone();
+        for c in rel.components() {
+            match c {
+                Component::Normal(n) => stack.push(n.to_string_lossy().into_owned()),
+                Component::ParentDir => {
+                    stack.pop();
+                }
+                _ => {}
+            }
+        }
+        files.push((src, join(&stack)));
+    }
+    Ok((aircraft_rel, files))
+}
+
+/// Write the FMU of `model` with the cdylib `library` to `output`.
+pub fn package(model: &Model, library: &Path, output: &Path) -> Result<()> {
+    let io = |what: &str, e: &dyn std::fmt::Display| Error::Other(format!("{what}: {e}"));
+    let read = |p: &Path| std::fs::read(p).map_err(|e| io(&p.display().to_string(), &e));
+    let (aircraft_rel, resources) = resource_layout(model)?;
+    let mut entries: Vec<(String, Vec<u8>, u32)> = vec![
+        (
+            "modelDescription.xml".into(),
+            model_description::generate(model, &model.guid).into_bytes(),
+            0o644,
+        ),
+        (
+            format!("binaries/linux64/{}.so", model.model_identifier),
+            read(library)?,
+            0o755,
+        ),
+        (
+            "documentation/index.html".into(),
+            documentation::generate(model).into_bytes(),
+            0o644,
+        ),
+        (
+            format!("resources/{AIRCRAFT_MANIFEST}"),
+            format!("{aircraft_rel}\n").into_bytes(),
+            0o644,
+        ),
+        (
+            format!("resources/{aircraft_rel}"),
+            read(&model.aircraft_file)?,
+            0o644,
+        ),
+    ];
+    for (src, rel) in resources {
+        entries.push((format!("resources/{rel}"), read(&src)?, 0o644));
+    }
+    if let Some(dir) = output.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| io(&dir.display().to_string(), &e))?;
+    }
+    let tmp = output.with_extension("fmu.part");
+    let file = std::fs::File::create(&tmp).map_err(|e| io(&tmp.display().to_string(), &e))?;
+    let mut zip = zip::ZipWriter::new(file);
+    for (name, bytes, mode) in entries {
+        let options = SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Deflated)
+            .unix_permissions(mode);
+        zip.start_file(name.as_str(), options)
+            .map_err(|e| io(&name, &e))?;
+        zip.write_all(&bytes).map_err(|e| io(&name, &e))?;
+    }
+    zip.finish()
+        .map_err(|e| io(&tmp.display().to_string(), &e))?;
+    std::fs::rename(&tmp, output).map_err(|e| io(&output.display().to_string(), &e))?;
+    Ok(())
+}
+
+/// Load `aircraft`, then package it with `library` (or a freshly built cdylib)
+/// into `output` (or the default path). Returns the model and the output path.
+pub fn build(
+    aircraft: &Path,
+    output: Option<&Path>,
+    library: Option<&Path>,
+) -> Result<(Model, PathBuf)> {
+    let model = Model::load(aircraft)?;
+    let output = output.map_or_else(|| default_output(&model), Path::to_path_buf);
+    let library = match library {
+        Some(l) => l.to_path_buf(),
+        None => build_library()?,
+    };
+    package(&model, &library, &output)?;
+    Ok((model, output))
+}

@@ -1,0 +1,783 @@
+//! THE variable table of the FMU: one list, built per aircraft (one `delta_<name>`
+//! input per control surface), from which the C API resolves value references and
+//! from which `modelDescription.xml` and `documentation/index.html` are generated.
+//!
+//! The value reference of a variable is its index in the table (unique over all
+//! types, which FMI 2 allows); a getter or setter checks that the variable has the
+//! type of the call.
+
+use crate::simulation::{Inputs, Loads, Settings};
+use serde::{Deserialize, Serialize};
+
+/// FMI base type of a variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Type {
+    Real,
+    Integer,
+    Boolean,
+    String,
+}
+
+impl Type {
+    pub fn name(self) -> &'static str {
+        match self {
+            Type::Real => "Real",
+            Type::Integer => "Integer",
+            Type::Boolean => "Boolean",
+            Type::String => "String",
+        }
+    }
+}
+
+/// FMI causality. Parameters are `fixed` (set before fmi2ExitInitializationMode),
+/// inputs and outputs vary with time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    Input,
+    Output,
+}
+
+impl Causality {
+    pub fn name(self) -> &'static str {
+        match self {
+            Causality::Parameter => "parameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+        }
+    }
+}
+
+/// Units of the XML `UnitDefinitions` (SI; angles with display unit degrees).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Unit {
+    MetrePerSecond,
+    Radian,
+    RadianPerSecond,
+    Newton,
+    NewtonMetre,
+    KilogramPerCubicMetre,
+}
+
+impl Unit {
+    pub const ALL: [Unit; 6] = [
+        Unit::MetrePerSecond,
+        Unit::Radian,
+        Unit::RadianPerSecond,
+        Unit::Newton,
+        Unit::NewtonMetre,
+        Unit::KilogramPerCubicMetre,
+    ];
+
+    /// The unit's name as FMI tools print it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Unit::MetrePerSecond => "m/s",
+            Unit::Radian => "rad",
+            Unit::RadianPerSecond => "rad/s",
+            Unit::Newton => "N",
+            Unit::NewtonMetre => "N.m",
+            Unit::KilogramPerCubicMetre => "kg/m3",
+        }
+    }
+
+    /// Exponents of the SI base units, `(name, exponent)`, for `<BaseUnit>`.
+    pub fn base_units(self) -> &'static [(&'static str, i32)] {
+        match self {
+            Unit::MetrePerSecond => &[("m", 1), ("s", -1)],
+            Unit::Radian => &[("rad", 1)],
+            Unit::RadianPerSecond => &[("rad", 1), ("s", -1)],
+            Unit::Newton => &[("kg", 1), ("m", 1), ("s", -2)],
+            Unit::NewtonMetre => &[("kg", 1), ("m", 2), ("s", -2)],
+            Unit::KilogramPerCubicMetre => &[("kg", 1), ("m", -3)],
+        }
+    }
+
+    /// Display unit `(name, factor)` with display value = factor * value.
+    pub fn display_unit(self) -> Option<(&'static str, f64)> {
+        match self {
+            Unit::Radian => Some(("deg", 180.0 / std::f64::consts::PI)),
+            Unit::RadianPerSecond => Some(("deg/s", 180.0 / std::f64::consts::PI)),
+            _ => None,
+        }
+    }
+}
+
+/// A value of any FMI type; the instance keeps one per variable.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Value {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+    String(String),
+}
+
+impl Value {
+    pub fn ty(&self) -> Type {
+        match self {
+            Value::Real(_) => Type::Real,
+            Value::Integer(_) => Type::Integer,
+            Value::Boolean(_) => Type::Boolean,
+            Value::String(_) => Type::String,
+        }
+    }
+
+    /// The value as written in a `start` attribute.
+    pub fn to_xml(&self) -> String {
+        match self {
+            Value::Real(x) => format_real(*x),
+            Value::Integer(i) => i.to_string(),
+            Value::Boolean(b) => b.to_string(),
+            Value::String(s) => s.clone(),
+        }
+    }
+}
+
+/// Shortest text that reads back to the same f64: Rust's `Debug` for f64 is
+/// round-trip exact, keeps a decimal point ("1.0") and uses an exponent for very
+/// large or small magnitudes ("1e-300"), all valid `xs:double`.
+pub fn format_real(x: f64) -> String {
+    format!("{x:?}")
+}
+
+/// Solver parameter a variable drives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Parameter {
+    Rho,
+    KWing,
+    KWake,
+    TeFactor,
+    MaxWakeRows,
+    FreeWake,
+    SteadyStart,
+    VtkDir,
+    VtkEvery,
+}
+
+/// Simulation output a variable publishes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Output {
+    Force(usize),
+    Moment(usize),
+    Lift,
+    Drag,
+    Side,
+    Roll,
+    Pitch,
+    Yaw,
+    Alpha,
+    Beta,
+    Airspeed,
+    WakePanels,
+}
+
+/// What a variable is connected to inside the FMU.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Binding {
+    Velocity(usize),
+    Rate(usize),
+    Attitude(usize),
+    Deflection(usize),
+    Wind(usize),
+    Parameter(Parameter),
+    Output(Output),
+}
+
+/// One row of the table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Variable {
+    pub name: String,
+    pub ty: Type,
+    pub causality: Causality,
+    pub unit: Option<Unit>,
+    pub description: String,
+    /// Start value (inputs and parameters; outputs are calculated).
+    pub start: Option<Value>,
+    /// Smallest accepted value (parameters only), also written as `min`.
+    pub min: Option<f64>,
+    pub binding: Binding,
+}
+
+impl Variable {
+    /// FMI variability: parameters are fixed, the Integer output is discrete.
+    pub fn variability(&self) -> &'static str {
+        match (self.causality, self.ty) {
+            (Causality::Parameter, _) => "fixed",
+            (_, Type::Real) => "continuous",
+            _ => "discrete",
+        }
+    }
+
+    /// FMI `initial` attribute (inputs carry none).
+    pub fn initial(&self) -> Option<&'static str> {
+        match self.causality {
+            Causality::Parameter => Some("exact"),
+            Causality::Input => None,
+            Causality::Output => Some("calculated"),
+        }
+    }
+}
+
+/// Static part of the table: every variable except the per-control deflections.
+/// `(name, type, causality, unit, binding, description)`.
+type StaticRow = (
+    &'static str,
+    Type,
+    Causality,
+    Option<Unit>,
+    Binding,
+    &'static str,
+);
+
+const KINEMATIC_INPUTS: &[StaticRow] = &[
+    (
+        "u",
+        Type::Real,
+        Causality::Input,
+        Some(Unit::MetrePerSecond),
+        Binding::Velocity(0),
+        "Velocity of the aircraft relative to the earth, body x (forward)",
+    ),
+    (
+        "v",
+        Type::Real,
+        Causality::Input,
+        Some(Unit::MetrePerSecond),
+        Binding::Velocity(1),
+        "Velocity of the aircraft relative to the earth, body y (right)",
+    ),
+    (
+        "w",
+        Type::Real,
+        Causality::Input,
+        Some(Unit::MetrePerSecond),
+        Binding::Velocity(2),
+        "Velocity of the aircraft relative to the earth, body z (down)",
+    ),
+    (
+        "p",
+        Type::Real,
+        Causality::Input,
+        Some(Unit::RadianPerSecond),
+        Binding::Rate(0),
+        "Roll rate about body x (right wing down positive)",
+    ),
+    (
+        "q",
+        Type::Real,
+        Causality::Input,
+        Some(Unit::RadianPerSecond),
+        Binding::Rate(1),
+        "Pitch rate about body y (nose up positive)",
+    ),
+    (
+        "r",
+        Type::Real,
+        Causality::Input,
+        Some(Unit::RadianPerSecond),
+        Binding::Rate(2),
+        "Yaw rate about body z (nose right positive)",
+    ),
+    (
+        "phi",
+        Type::Real,
+        Causality::Input,
+        Some(Unit::Radian),
+        Binding::Attitude(0),
+        "Roll angle (Euler 3-2-1, body relative to north-east-down)",
+    ),
+    (
+        "theta",
+        Type::Real,
+        Causality::Input,
+        Some(Unit::Radian),
+        Binding::Attitude(1),
+        "Pitch angle (Euler 3-2-1, body relative to north-east-down)",
+    ),
+    (
+        "psi",
+        Type::Real,
+        Causality::Input,
+        Some(Unit::Radian),
+        Binding::Attitude(2),
+        "Heading angle (Euler 3-2-1, body relative to north-east-down)",
+    ),
+];
+
+const WIND_INPUTS: &[StaticRow] = &[
+    (
+        "wind_n",
+        Type::Real,
+        Causality::Input,
+        Some(Unit::MetrePerSecond),
+        Binding::Wind(0),
+        "Uniform wind (velocity of the air relative to the earth), north component",
+    ),
+    (
+        "wind_e",
+        Type::Real,
+        Causality::Input,
+        Some(Unit::MetrePerSecond),
+        Binding::Wind(1),
+        "Uniform wind (velocity of the air relative to the earth), east component",
+    ),
+    (
+        "wind_d",
+        Type::Real,
+        Causality::Input,
+        Some(Unit::MetrePerSecond),
+        Binding::Wind(2),
+        "Uniform wind (velocity of the air relative to the earth), down component",
+    ),
+];
+
+const OUTPUTS: &[StaticRow] = &[
+    (
+        "Fx",
+        Type::Real,
+        Causality::Output,
+        Some(Unit::Newton),
+        Binding::Output(Output::Force(0)),
+        "Aerodynamic force, body x (forward), at t",
+    ),
+    (
+        "Fy",
+        Type::Real,
+        Causality::Output,
+        Some(Unit::Newton),
+        Binding::Output(Output::Force(1)),
+        "Aerodynamic force, body y (right), at t",
+    ),
+    (
+        "Fz",
+        Type::Real,
+        Causality::Output,
+        Some(Unit::Newton),
+        Binding::Output(Output::Force(2)),
+        "Aerodynamic force, body z (down), at t",
+    ),
+    (
+        "Mx",
+        Type::Real,
+        Causality::Output,
+        Some(Unit::NewtonMetre),
+        Binding::Output(Output::Moment(0)),
+        "Aerodynamic moment about the reference point, body x (rolling, right wing down positive)",
+    ),
+    (
+        "My",
+        Type::Real,
+        Causality::Output,
+        Some(Unit::NewtonMetre),
+        Binding::Output(Output::Moment(1)),
+        "Aerodynamic moment about the reference point, body y (pitching, nose up positive)",
+    ),
+    (
+        "Mz",
+        Type::Real,
+        Causality::Output,
+        Some(Unit::NewtonMetre),
+        Binding::Output(Output::Moment(2)),
+        "Aerodynamic moment about the reference point, body z (yawing, nose right positive)",
+    ),
+    (
+        "CL",
+        Type::Real,
+        Causality::Output,
+        None,
+        Binding::Output(Output::Lift),
+        "Lift coefficient, wind axes, on S_ref",
+    ),
+    (
+        "CD",
+        Type::Real,
+        Causality::Output,
+        None,
+        Binding::Output(Output::Drag),
+        "Induced drag coefficient, wind axes, on S_ref",
+    ),
+    (
+        "CY",
+        Type::Real,
+        Causality::Output,
+        None,
+        Binding::Output(Output::Side),
+        "Side force coefficient, wind axes, on S_ref",
+    ),
+    (
+        "Cl",
+        Type::Real,
+        Causality::Output,
+        None,
+        Binding::Output(Output::Roll),
+        "Rolling moment coefficient, body axes, on S_ref b_ref",
+    ),
+    (
+        "Cm",
+        Type::Real,
+        Causality::Output,
+        None,
+        Binding::Output(Output::Pitch),
+        "Pitching moment coefficient, body axes, on S_ref c_ref",
+    ),
+    (
+        "Cn",
+        Type::Real,
+        Causality::Output,
+        None,
+        Binding::Output(Output::Yaw),
+        "Yawing moment coefficient, body axes, on S_ref b_ref",
+    ),
+    (
+        "alpha",
+        Type::Real,
+        Causality::Output,
+        Some(Unit::Radian),
+        Binding::Output(Output::Alpha),
+        "Angle of attack of the air relative to the aircraft, atan2(w_air, u_air)",
+    ),
+    (
+        "beta",
+        Type::Real,
+        Causality::Output,
+        Some(Unit::Radian),
+        Binding::Output(Output::Beta),
+        "Sideslip angle of the air relative to the aircraft, asin(v_air / airspeed)",
+    ),
+    (
+        "airspeed",
+        Type::Real,
+        Causality::Output,
+        Some(Unit::MetrePerSecond),
+        Binding::Output(Output::Airspeed),
+        "Airspeed (speed of the aircraft relative to the air)",
+    ),
+    (
+        "wake_panels",
+        Type::Integer,
+        Causality::Output,
+        None,
+        Binding::Output(Output::WakePanels),
+        "Number of wake vortex rings currently held",
+    ),
+];
+
+const PARAMETERS: &[StaticRow] = &[
+    ("rho", Type::Real, Causality::Parameter, Some(Unit::KilogramPerCubicMetre),
+     Binding::Parameter(Parameter::Rho), "Air density"),
+    ("k_wing", Type::Real, Causality::Parameter, None, Binding::Parameter(Parameter::KWing),
+     "Vortex core factor k of the wing segments (thesis Eq. 3.25); acts on the wake motion only"),
+    ("k_wake", Type::Real, Causality::Parameter, None, Binding::Parameter(Parameter::KWake),
+     "Vortex core factor k of the wake segments (thesis Eq. 3.25); acts on wing and wake"),
+    ("te_factor", Type::Real, Causality::Parameter, None, Binding::Parameter(Parameter::TeFactor),
+     "Trailing-edge ring length factor K of thesis Eq. 3.7 (ring length = K V dt)"),
+    ("max_wake_rows", Type::Integer, Causality::Parameter, None,
+     Binding::Parameter(Parameter::MaxWakeRows),
+     "Wake rows kept; older rows are dropped (0 = unlimited)"),
+    ("free_wake", Type::Boolean, Causality::Parameter, None, Binding::Parameter(Parameter::FreeWake),
+     "true: force-free wake rolling up with the induced velocity (thesis Eq. 3.23); false: rigid wake convected with the wind"),
+    ("steady_start", Type::Boolean, Causality::Parameter, None,
+     Binding::Parameter(Parameter::SteadyStart),
+     "true: start from the converged steady solution of the initial inputs; false: impulsive start without wake (thesis cases)"),
+    ("vtk_dir", Type::String, Causality::Parameter, None, Binding::Parameter(Parameter::VtkDir),
+     "Folder for ParaView files of lattice and wake (empty = no output)"),
+    ("vtk_every", Type::Integer, Causality::Parameter, None, Binding::Parameter(Parameter::VtkEvery),
+     "Write ParaView files every this many steps"),
+];
+
+/// The variable table of one aircraft.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    pub variables: Vec<Variable>,
+}
+
+impl Table {
+    /// Table of an aircraft with the given controls (in `Lattice::controls` order)
+    /// and nominal airspeed `speed` (start value of `u`). Parameter start values are
+    /// the solver's defaults.
+    pub fn new(controls: &[String], speed: f64) -> Table {
+        let settings = Settings::default();
+        let mut variables = Vec::new();
+        let row = |r: &StaticRow| {
+            let (name, ty, causality, unit, binding, description) = *r;
+            let (start, min) = match binding {
+                Binding::Velocity(0) => (Some(Value::Real(speed)), None),
+                Binding::Output(_) => (None, None),
+                Binding::Parameter(p) => parameter_start(p, &settings),
+                _ => (Some(Value::Real(0.0)), None),
+            };
+            Variable {
+                name: name.to_string(),
+                ty,
+                causality,
+                unit,
+                description: description.to_string(),
+                start,
+                min,
+                binding,
+            }
+        };
+        variables.extend(KINEMATIC_INPUTS.iter().map(row));
+        variables.extend(controls.iter().enumerate().map(|(i, c)| Variable {
+            name: format!("delta_{c}"),
+            ty: Type::Real,
+            causality: Causality::Input,
+            unit: Some(Unit::Radian),
+            description: format!(
+                "Deflection of control surface '{c}' (trailing edge down positive; \
+                 right surface down on an antisymmetric surface; trailing edge left on a fin)"
+            ),
+            start: Some(Value::Real(0.0)),
+            min: None,
+            binding: Binding::Deflection(i),
+        }));
+        variables.extend(WIND_INPUTS.iter().map(row));
+        variables.extend(OUTPUTS.iter().map(row));
+        variables.extend(PARAMETERS.iter().map(row));
+        Table { variables }
+    }
+
+    /// Variable of value reference `vr`.
+    pub fn get(&self, vr: u32) -> Option<&Variable> {
+        self.variables.get(vr as usize)
+    }
+
+    /// Value reference of the variable called `name`.
+    pub fn vr(&self, name: &str) -> Option<u32> {
+        self.variables
+            .iter()
+            .position(|v| v.name == name)
+            .map(|i| i as u32)
+    }
+
+    /// Start values, one per variable (outputs start at zero until the first solve).
+    pub fn start_values(&self) -> Vec<Value> {
+        self.variables
+            .iter()
+            .map(|v| match (&v.start, v.ty) {
+                (Some(s), _) => s.clone(),
+                (None, Type::Integer) => Value::Integer(0),
+                (None, _) => Value::Real(0.0),
+            })
+            .collect()
+    }
+
+    /// Number of controls (deflection inputs).
+    pub fn n_controls(&self) -> usize {
+        self.variables
+            .iter()
+            .filter(|v| matches!(v.binding, Binding::Deflection(_)))
+            .count()
+    }
+
+    /// Simulation inputs from the current `values`.
+    pub fn inputs(&self, values: &[Value]) -> Inputs {
+        let mut inputs = Inputs::at_rest(self.n_controls());
+        for (v, value) in self.variables.iter().zip(values) {
+            let Value::Real(x) = *value else { continue };
+            match v.binding {
+                Binding::Velocity(i) => inputs.velocity[i] = x,
+                Binding::Rate(i) => inputs.rates[i] = x,
+                Binding::Attitude(i) => inputs.attitude[i] = x,
+                Binding::Deflection(i) => inputs.deflections[i] = x,
+                Binding::Wind(i) => inputs.wind_ned[i] = x,
+                _ => {}
+            }
+        }
+        inputs
+    }
+
+    /// Solver settings from the current parameter `values`; the VTK parameters
+    /// are returned separately as `(vtk_dir, vtk_every)`.
+    pub fn settings(&self, values: &[Value]) -> (Settings, String, i32) {
+        let mut s = Settings::default();
+        let (mut dir, mut every) = (String::new(), 1);
+        for (v, value) in self.variables.iter().zip(values) {
+            let Binding::Parameter(p) = v.binding else {
+                continue;
+            };
+            match (p, value) {
+                (Parameter::Rho, Value::Real(x)) => s.rho = *x,
+                (Parameter::KWing, Value::Real(x)) => s.k_wing = *x,
+                (Parameter::KWake, Value::Real(x)) => s.k_wake = *x,
+                (Parameter::TeFactor, Value::Real(x)) => s.te_factor = *x,
+                (Parameter::MaxWakeRows, Value::Integer(n)) => {
+                    s.max_wake_rows = usize::try_from(*n).unwrap_or(0)
+                }
+                (Parameter::FreeWake, Value::Boolean(b)) => s.free_wake = *b,
+                (Parameter::SteadyStart, Value::Boolean(b)) => s.steady_start = *b,
+                (Parameter::VtkDir, Value::String(d)) => dir = d.clone(),
+                (Parameter::VtkEvery, Value::Integer(n)) => every = *n,
+                _ => {}
+            }
+        }
+        (s, dir, every)
+    }
+
+    /// Write the loads of a solve and the wake size into the output `values`.
+    pub fn publish(&self, values: &mut [Value], loads: &Loads, wake_panels: usize) {
+        for (v, value) in self.variables.iter().zip(values.iter_mut()) {
+            let Binding::Output(o) = v.binding else {
+                continue;
+            };
+            *value = match o {
+                Output::Force(i) => Value::Real(loads.force[i]),
+                Output::Moment(i) => Value::Real(loads.moment[i]),
+                Output::Lift => Value::Real(loads.cl),
+                Output::Drag => Value::Real(loads.cd),
+                Output::Side => Value::Real(loads.cy),
+                Output::Roll => Value::Real(loads.cl_roll),
+                Output::Pitch => Value::Real(loads.cm),
+                Output::Yaw => Value::Real(loads.cn),
+                Output::Alpha => Value::Real(loads.alpha),
+                Output::Beta => Value::Real(loads.beta),
+                Output::Airspeed => Value::Real(loads.airspeed),
+                Output::WakePanels => {
+                    Value::Integer(i32::try_from(wake_panels).unwrap_or(i32::MAX))
+                }
+            };
+        }
+    }
+}
+
+/// Start value and lower bound of a parameter, from the solver defaults.
+fn parameter_start(p: Parameter, s: &Settings) -> (Option<Value>, Option<f64>) {
+    let (start, min) = match p {
+        Parameter::Rho => (Value::Real(s.rho), 0.0),
+        Parameter::KWing => (Value::Real(s.k_wing), 0.0),
+        Parameter::KWake => (Value::Real(s.k_wake), 0.0),
+        Parameter::TeFactor => (Value::Real(s.te_factor), 0.0),
+        Parameter::MaxWakeRows => (
+            Value::Integer(i32::try_from(s.max_wake_rows).unwrap_or(i32::MAX)),
+            0.0,
+        ),
+        Parameter::FreeWake => return (Some(Value::Boolean(s.free_wake)), None),
+        Parameter::SteadyStart => return (Some(Value::Boolean(s.steady_start)), None),
+        Parameter::VtkDir => return (Some(Value::String(String::new())), None),
+        Parameter::VtkEvery => (Value::Integer(1), 1.0),
+    };
+    (Some(start), Some(min))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn table() -> Table {
+        Table::new(&["aileron".into(), "elevator".into()], 42.0)
+    }
+
+    #[test]
+    fn names_are_unique_and_issue_3_names_present() {
+        let t = table();
+        let mut names: Vec<&str> = t.variables.iter().map(|v| v.name.as_str()).collect();
+        for n in [
+            "u",
+            "v",
+            "w",
+            "p",
+            "q",
+            "r",
+            "phi",
+            "theta",
+            "psi",
+            "delta_aileron",
+            "delta_elevator",
+            "wind_n",
+            "wind_e",
+            "wind_d",
+            "Fx",
+            "Fy",
+            "Fz",
+            "Mx",
+            "My",
+            "Mz",
+            "CL",
+            "CD",
+            "CY",
+            "Cl",
+            "Cm",
+            "Cn",
+            "alpha",
+            "beta",
+            "airspeed",
+            "wake_panels",
+            "rho",
+            "k_wing",
+            "k_wake",
+            "te_factor",
+            "max_wake_rows",
+            "free_wake",
+            "steady_start",
+            "vtk_dir",
+            "vtk_every",
+        ] {
+            assert!(names.contains(&n), "{n} missing");
+        }
+        let len = names.len();
+        names.sort();
+        names.dedup();
+        assert_eq!(names.len(), len);
+    }
+
+    #[test]
+    fn inputs_and_settings_round_trip_through_values() {
+        let t = table();
+        let mut values = t.start_values();
+        assert_eq!(t.inputs(&values).velocity, [42.0, 0.0, 0.0]);
+        assert_eq!(t.settings(&values).0, Settings::default());
+        let set = |values: &mut Vec<Value>, name: &str, v: Value| {
+            values[t.vr(name).unwrap() as usize] = v;
+        };
+        set(&mut values, "delta_elevator", Value::Real(0.1));
+        set(&mut values, "wind_d", Value::Real(-2.0));
+        set(&mut values, "q", Value::Real(0.3));
+        set(&mut values, "max_wake_rows", Value::Integer(7));
+        let i = t.inputs(&values);
+        assert_eq!(i.deflections, vec![0.0, 0.1]);
+        assert_eq!(i.wind_ned, [0.0, 0.0, -2.0]);
+        assert_eq!(i.rates, [0.0, 0.3, 0.0]);
+        assert_eq!(t.settings(&values).0.max_wake_rows, 7);
+    }
+
+    #[test]
+    fn publish_fills_every_output() {
+        let t = table();
+        let mut values = t.start_values();
+        let loads = Loads {
+            force: [1.0, 2.0, 3.0],
+            moment: [4.0, 5.0, 6.0],
+            cl: 7.0,
+            cd: 8.0,
+            cy: 9.0,
+            cl_roll: 10.0,
+            cm: 11.0,
+            cn: 12.0,
+            alpha: 13.0,
+            beta: 14.0,
+            airspeed: 15.0,
+        };
+        t.publish(&mut values, &loads, 16);
+        let outputs: Vec<f64> = t
+            .variables
+            .iter()
+            .zip(&values)
+            .filter(|(v, _)| v.causality == Causality::Output)
+            .map(|(_, x)| match x {
+                Value::Real(x) => *x,
+                Value::Integer(i) => *i as f64,
+                _ => panic!("output of unexpected type"),
+            })
+            .collect();
+        assert_eq!(outputs, (1..=16).map(f64::from).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn format_real_round_trips() {
+        for x in [0.0, 1.0, 1.225, 0.1, 1e-300, 123456789.0, -2.5e17] {
+            let s = format_real(x);
+            assert!(s.contains(['.', 'e']), "{s}");
+            assert_eq!(s.parse::<f64>().unwrap(), x);
+        }
+    }
+}
