@@ -70,13 +70,13 @@ pub fn generate(model: &Model) -> String {
          </head>\n<body>\n<h1>{name}: unsteady vortex-lattice aerodynamics FMU</h1>\n"
     );
     let r = &model.lattice.reference;
-    let _ = write!(
+    let _ = writeln!(
         h,
         "<p>FMI 2.0 Co-Simulation FMU built by <code>fmu-build</code> (uvlm {}). It computes the \
          aerodynamic loads of the aircraft <b>{name}</b> with an unsteady vortex-lattice method \
          (ABSOLUT) for the flight state given as inputs. Reference quantities: S_ref = {} m&sup2;, \
          c_ref = {} m, b_ref = {} m; {} panels, {} controls. modelIdentifier <code>{}</code>, \
-         GUID <code>{}</code>.</p>\n",
+         GUID <code>{}</code>.</p>",
         env!("CARGO_PKG_VERSION"),
         r.area,
         r.chord,

@@ -5,13 +5,20 @@
 //! - [`model`]: aircraft + lattice + table + GUID; read by `fmu-build` from the
 //!   user's file and by the FMU from its `resources/` at fmi2Instantiate.
 //! - [`model_description`], [`documentation`]: the generated files of the FMU.
+//! - [`exports`]: the exported `fmi2*` C functions (pointer and argument checks,
+//!   panic catching) over [`instance`] (the state machine, in safe Rust),
+//!   [`state`] (FMU states and their checked serialised form) and [`logging`].
 //!
 //! The adapter holds no global state: every instance owns its model, values and
 //! simulation, so instances in one process (and in several threads) are independent.
 
 pub mod documentation;
+pub mod exports;
+pub mod instance;
+pub mod logging;
 pub mod model;
 pub mod model_description;
+pub mod state;
 pub mod types;
 pub mod variables;
 

@@ -1,0 +1,177 @@
+//! FMU states (fmi2GetFMUstate / fmi2SetFMUstate) and their serialised form.
+//!
+//! A state is a complete copy of an instance's mutable part (state-machine phase,
+//! variable values, the whole [`Simulation`] with its wake): restoring it makes the
+//! following steps bit-identical. The serialised form is
+//!
+//! ```text
+//! "UVLMFMUS" | version u32 LE | GUID length u32 LE | GUID | payload length u64 LE
+//! | payload (JSON, floats round-trip exactly) | SHA-256 of everything before
+//! ```
+//!
+//! and fmi2DeSerializeFMUstate checks every part (so a truncated, corrupted or
+//! foreign byte string is refused with a message), then checks the content
+//! against the model (variable types, lattice).
+
+use super::instance::Phase;
+use super::model::Model;
+use super::variables::{Type, Value};
+use crate::simulation::Simulation;
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+const MAGIC: &[u8; 8] = b"UVLMFMUS";
+/// Version of the serialised format; bump on any change of [`Snapshot`] or of the
+/// simulation's state.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// Marks a live state behind an `fmi2FMUstate` pointer.
+pub const STATE_MAGIC: u64 = 0x5556_4c4d_5354_4154; // "UVLMSTAT"
+
+/// The mutable part of an instance.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Snapshot {
+    pub phase: Phase,
+    pub values: Vec<Value>,
+    pub sim: Option<Simulation>,
+    pub dirty: bool,
+    pub time: f64,
+}
+
+/// What an `fmi2FMUstate` points to.
+pub struct StateBox {
+    pub magic: u64,
+    pub snapshot: Snapshot,
+}
+
+impl Snapshot {
+    /// Is this a state of an instance of `model`?
+    pub fn check(&self, model: &Model) -> Result<(), String> {
+        let table = &model.table;
+        if self.values.len() != table.variables.len() {
+            return Err(format!(
+                "the state has {} variables, this FMU {}",
+                self.values.len(),
+                table.variables.len()
+            ));
+        }
+        for (v, x) in table.variables.iter().zip(&self.values) {
+            if v.ty != x.ty() {
+                return Err(format!(
+                    "the state holds a {} for the {} variable '{}'",
+                    x.ty().name(),
+                    v.ty.name(),
+                    v.name
+                ));
+            }
+            if let Value::Real(r) = x {
+                if !r.is_finite() {
+                    return Err(format!("the state holds {r} for '{}'", v.name));
+                }
+            }
+            if v.ty == Type::String {
+                if let Value::String(s) = x {
+                    if s.contains('\0') {
+                        return Err(format!("the state's '{}' contains a NUL", v.name));
+                    }
+                }
+            }
+        }
+        if self.phase == Phase::Fatal || !self.time.is_finite() {
+            return Err("the state is not a restorable state".into());
+        }
+        if let Some(sim) = &self.sim {
+            if sim.lattice() != &model.lattice {
+                return Err("the state's lattice is not this aircraft's".into());
+            }
+        }
+        Ok(())
+    }
+
+    /// The serialised form for the FMU of `guid`.
+    pub fn serialize(&self, guid: &str) -> Result<Vec<u8>, String> {
+        let payload =
+            serde_json::to_vec(self).map_err(|e| format!("cannot serialise the state: {e}"))?;
+        let mut out = Vec::with_capacity(payload.len() + guid.len() + 64);
+        out.extend_from_slice(MAGIC);
+        out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+        out.extend_from_slice(&(guid.len() as u32).to_le_bytes());
+        out.extend_from_slice(guid.as_bytes());
+        out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+        out.extend_from_slice(&payload);
+        let digest = Sha256::digest(&out);
+        out.extend_from_slice(&digest);
+        Ok(out)
+    }
+
+    /// Read a serialised state of the FMU `model`, checking everything.
+    pub fn deserialize(bytes: &[u8], model: &Model) -> Result<Snapshot, String> {
+        let mut r = Reader { bytes, at: 0 };
+        if r.take(8)? != MAGIC {
+            return Err("not a serialised state of this FMU (wrong header)".into());
+        }
+        let version = u32::from_le_bytes(r.array()?);
+        if version != FORMAT_VERSION {
+            return Err(format!(
+                "serialised state has format version {version}, this FMU reads version {FORMAT_VERSION}"
+            ));
+        }
+        let guid_len = u32::from_le_bytes(r.array()?) as usize;
+        let guid = r.take(guid_len)?;
+        if guid != model.guid.as_bytes() {
+            return Err(format!(
+                "serialised state belongs to another FMU (GUID {}, this FMU {})",
+                String::from_utf8_lossy(guid),
+                model.guid
+            ));
+        }
+        let payload_len = usize::try_from(u64::from_le_bytes(r.array()?))
+            .map_err(|_| "serialised state: payload length out of range".to_string())?;
+        let payload = r.take(payload_len)?;
+        let body_len = r.at;
+        let digest = r.take(32)?;
+        if r.at != bytes.len() {
+            return Err(format!(
+                "serialised state has {} bytes after its end",
+                bytes.len() - r.at
+            ));
+        }
+        if Sha256::digest(&bytes[..body_len]).as_slice() != digest {
+            return Err("serialised state is corrupt (checksum mismatch)".into());
+        }
+        let snapshot: Snapshot = serde_json::from_slice(payload)
+            .map_err(|e| format!("serialised state cannot be read: {e}"))?;
+        snapshot.check(model)?;
+        Ok(snapshot)
+    }
+}
+
+struct Reader<'a> {
+    bytes: &'a [u8],
+    at: usize,
+}
+
+impl<'a> Reader<'a> {
+    fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
+        let end = self
+            .at
+            .checked_add(n)
+            .filter(|&e| e <= self.bytes.len())
+            .ok_or_else(|| {
+                format!(
+                    "serialised state is truncated ({} bytes, needs more than {})",
+                    self.bytes.len(),
+                    self.at
+                )
+            })?;
+        let s = &self.bytes[self.at..end];
+        self.at = end;
+        Ok(s)
+    }
+
+    fn array<const K: usize>(&mut self) -> Result<[u8; K], String> {
+        let mut a = [0u8; K];
+        a.copy_from_slice(self.take(K)?);
+        Ok(a)
+    }
+}
