@@ -173,8 +173,13 @@ impl Instance {
                 ),
             ));
         }
+        Ok(Instance::from_model(model, log))
+    }
+
+    /// A fresh instance of `model` (fmi2Instantiate after the checks).
+    pub fn from_model(model: Model, log: Log) -> Instance {
         let values = model.table.start_values();
-        Ok(Instance {
+        Instance {
             magic: INSTANCE_MAGIC,
             log,
             model,
@@ -184,7 +189,7 @@ impl Instance {
             dirty: true,
             time: 0.0,
             strings: HashMap::new(),
-        })
+        }
     }
 
     pub fn is_valid(&self) -> bool {
