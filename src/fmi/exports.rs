@@ -665,3 +665,100 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
         status_kind(inst, s, |_| None)
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fmi::logging::c_string;
+    use crate::fmi::Model;
+    use std::ffi::c_void;
+    use std::sync::Mutex;
+
+    type Sink = Mutex<Vec<(fmi2Status, String)>>;
+
+    // Declared without the C varargs (Rust cannot define a variadic function);
+    // the FMU passes none, which the x86-64 System V convention allows.
+    unsafe extern "C" fn logger(
+        env: fmi2ComponentEnvironment,
+        _instance: fmi2String,
+        status: fmi2Status,
+        _category: fmi2String,
+        message: fmi2String,
+    ) {
+        let sink = &*(env as *const Sink);
+        let text = CStr::from_ptr(message).to_string_lossy().into_owned();
+        sink.lock().unwrap().push((status, text));
+    }
+
+    fn instance(sink: &Sink) -> fmi2Component {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("aircraft/transport.toml");
+        let model = Model::load(&path).expect("default aircraft");
+        let callbacks = fmi2CallbackFunctions {
+            // SAFETY: see `logger`.
+            logger: Some(unsafe {
+                std::mem::transmute::<
+                    unsafe extern "C" fn(
+                        fmi2ComponentEnvironment,
+                        fmi2String,
+                        fmi2Status,
+                        fmi2String,
+                        fmi2String,
+                    ),
+                    fmi2CallbackLogger,
+                >(logger)
+            }),
+            allocate_memory: None,
+            free_memory: None,
+            step_finished: None,
+            component_environment: sink as *const Sink as *mut c_void,
+        };
+        let inst = Instance::from_model(model, Log::new(&callbacks, "unit", false));
+        Box::into_raw(Box::new(inst)) as fmi2Component
+    }
+
+    #[test]
+    fn a_panic_becomes_an_error_and_in_reset_a_fatal_state() {
+        let sink = Sink::default();
+        let c = instance(&sink);
+        let status = unsafe { guarded(c, "fmi2SetReal", |_| panic!("boom")) };
+        assert_eq!(status, FMI2_ERROR);
+        let log = std::mem::take(&mut *sink.lock().unwrap());
+        assert!(
+            log.iter().any(|(s, m)| *s == FMI2_ERROR
+                && m.contains("fmi2SetReal: internal error: boom")
+                && m.contains("error state")),
+            "{log:?}"
+        );
+        // the error state allows a reset; a panic there is fatal
+        let status = unsafe { guarded(c, "fmi2Reset", |_| panic!("{}", String::from("again"))) };
+        assert_eq!(status, FMI2_FATAL);
+        assert!(sink
+            .lock()
+            .unwrap()
+            .iter()
+            .any(|(s, m)| *s == FMI2_FATAL && m.contains("again")));
+        let status = unsafe { guarded(c, "fmi2GetReal", |_| Ok(FMI2_OK)) };
+        assert_eq!(status, FMI2_ERROR);
+        assert!(sink
+            .lock()
+            .unwrap()
+            .iter()
+            .any(|(_, m)| m.contains("called in state 'fatal'")));
+        unsafe { fmi2FreeInstance(c) };
+    }
+
+    #[test]
+    fn messages_are_printf_safe_and_never_lost() {
+        assert_eq!(c_string("a\0b").to_str().unwrap(), "a\\0b");
+        let sink = Sink::default();
+        let c = instance(&sink);
+        let status = unsafe { guarded(c, "fmi2SetReal", |_| Err("100% wrong".into())) };
+        assert_eq!(status, FMI2_ERROR);
+        assert!(sink
+            .lock()
+            .unwrap()
+            .iter()
+            .any(|(_, m)| m.contains("100%% wrong")));
+        unsafe { fmi2FreeInstance(c) };
+    }
+}
