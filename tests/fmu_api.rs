@@ -396,7 +396,7 @@ fn instantiate_checks_guid_type_and_resources() {
         log.iter().any(|m| m.text.contains("Co-Simulation only")),
         "{log:?}"
     );
-    let empty = std::env::temp_dir().join(format!("uvlm-no-resources-{}", std::process::id()));
+    let empty = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("no-resources");
     std::fs::create_dir_all(&empty).unwrap();
     let log = Slave::try_new(
         fmu,

@@ -96,8 +96,7 @@ fn naca2412_dat() -> String {
 /// A second aircraft: the AR 4 wing of the examples with a NACA 2412 root from a
 /// `.dat` file in `../foils/`.
 fn second_aircraft() -> std::path::PathBuf {
-    let root = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join(format!("second-aircraft-{}", std::process::id()));
+    let root = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("second-aircraft");
     std::fs::create_dir_all(root.join("planes")).unwrap();
     std::fs::create_dir_all(root.join("foils")).unwrap();
     std::fs::write(root.join("foils/naca2412.dat"), naca2412_dat()).unwrap();

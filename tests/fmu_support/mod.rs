@@ -152,8 +152,12 @@ impl Fmu {
 
 /// Build `aircraft` into an FMU (named `tag`), unpack and load it.
 pub fn load(aircraft: &Path, tag: &str) -> Fmu {
-    let root =
-        Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("fmu-{tag}-{}", std::process::id()));
+    // One folder per test binary and FMU, replaced on each run.
+    let exe = std::env::current_exe().expect("test executable path");
+    let stem = exe
+        .file_stem()
+        .map_or("test".into(), |s| s.to_string_lossy());
+    let root = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("fmu-{tag}-{stem}"));
     let _ = std::fs::remove_dir_all(&root);
     let file = root.join(format!("{tag}.fmu"));
     let (model, _) = fmu_build::build(aircraft, Some(&file), Some(&cdylib()))
