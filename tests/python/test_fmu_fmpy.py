@@ -2,6 +2,8 @@
 the co-simulation guarantees a master relies on (rollback, serialisation, threads)."""
 
 import subprocess
+import sys
+from pathlib import Path
 import threading
 
 import numpy as np
@@ -29,11 +31,13 @@ def test_fmpy_validate_reports_no_problem(fmu_path):
 
 
 def test_fmutool_check_passes(fmu_path):
-    out = subprocess.run(["fmutool", "-input", fmu_path, "-check"], capture_output=True,
+    fmutool = str(Path(sys.executable).parent / "fmutool")
+    out = subprocess.run([fmutool, "-input", fmu_path, "-check"], capture_output=True,
                          text=True)
     text = out.stdout + out.stderr
     assert out.returncode == 0, text
-    assert "error" not in text.lower().replace("0 error", ""), text
+    assert "compliant with FMI-2.0" in text, text
+    assert "No semantic error" in text, text
 
 
 def test_variables_are_the_public_interface(model_description):
@@ -127,7 +131,7 @@ def test_two_instances_in_threads_equal_sequential(model_description, unzipped):
 
 @pytest.mark.parametrize("case", ["negative step", "zero step", "nan step", "nan input"])
 def test_misuse_is_an_error_not_a_crash(model_description, unzipped, case):
-    from fmpy.fmi2 import FMICallException
+    from fmpy.fmi1 import FMICallException
     m = Master(model_description, unzipped, instance=case, params=PARAMS)
     m.start(schedule(0.0))
     with pytest.raises(FMICallException):
