@@ -689,7 +689,8 @@ impl Simulation {
         let mut out = Vec::with_capacity(points.len());
         for (a, b) in vwing.iter().zip(&vwake) {
             let v = a + b;
-            if !(v.norm() < limit) {
+            let speed = v.norm();
+            if speed.is_nan() || speed >= limit {
                 return Err(Error::Solver(format!(
                     "the free wake is blowing up (induced velocity {:.3e} m/s at a wake vertex, \
                      airspeed {:.3} m/s); use larger core factors k_wing/k_wake (thesis 3.3.6), \

@@ -275,7 +275,7 @@ fn saved_state_continues_bit_identically() {
     .unwrap();
     run(&mut sim, &motion, 0.01, 10).unwrap();
     let json = serde_json::to_string(&sim).unwrap();
-    let mut copies = vec![
+    let mut copies = [
         sim.clone(),
         serde_json::from_str::<Simulation>(&json).unwrap(),
     ];
@@ -310,7 +310,9 @@ fn bad_steps_and_inputs_are_clear_errors() {
     // the failed step left the state intact
     sim.set_inputs(&level_flight(10.0, 0.1, 0)).unwrap();
     assert!(sim.step(0.01).unwrap().cl > 0.0);
-    let mut s = Settings::default();
-    s.rho = -1.0;
+    let s = Settings {
+        rho: -1.0,
+        ..Settings::default()
+    };
     assert!(Simulation::new(rectangle(4.0, 2, 2, false), s).is_err());
 }
