@@ -316,3 +316,136 @@ fn bad_steps_and_inputs_are_clear_errors() {
     };
     assert!(Simulation::new(rectangle(4.0, 2, 2, false), s).is_err());
 }
+
+#[test]
+fn prescribed_deformation_equals_the_same_motion_as_heave() {
+    // A uniform deformation dz = h (Eq. 3.11 velocity term dh/dt) puts every point
+    // where the heave motion puts it, with the same surface velocity, so both give the
+    // same forces to round-off (here the lattice is rebuilt and refactored each step).
+    // alpha = 0: body z is then the earth vertical, the direction of both motions;
+    // te_factor = 0: the K V dt extension would differ (V includes dh/dt in heave).
+    let (u, dt) = (10.0, 0.005);
+    let heave = Harmonic {
+        amplitude: 0.05,
+        frequency: 2.0,
+    };
+    let motion = Motion {
+        speed: u,
+        heave: Some(heave),
+        ..Motion::default()
+    };
+    let still = Motion {
+        heave: None,
+        ..motion.clone()
+    };
+    let l = rectangle(4.0, 4, 6, false);
+    let settings = Settings {
+        te_factor: 0.0,
+        ..impulsive(true)
+    };
+    let mut a = Simulation::new(l.clone(), settings.clone()).unwrap();
+    let mut b = Simulation::new(l.clone(), settings).unwrap();
+    let uniform = |h: f64, rate: f64| {
+        let z = |s: f64| {
+            l.panels
+                .iter()
+                .map(|_| [uvlm::Vec3::new(0.0, 0.0, s); 4])
+                .collect::<Vec<_>>()
+        };
+        uvlm::kinematics::Deformation {
+            displacement: z(h),
+            velocity: z(rate),
+        }
+    };
+    let t_g = |v: [f64; 3]| uvlm::Vec3::new(-v[0], v[1], -v[2]);
+    for k in 0..=60 {
+        let t = k as f64 * dt;
+        a.set_inputs(&motion.inputs(t, 0).unwrap()).unwrap();
+        b.set_inputs(&still.inputs(t, 0).unwrap()).unwrap();
+        let la = if k == 0 { a.initialize() } else { a.step(dt) }.unwrap();
+        // the height the heave run reached (earth z is down)
+        let h = -a.placement().r0.z;
+        b.set_deformation(Some(uniform(h, heave.rate(t)))).unwrap();
+        let lb = if k == 0 { b.initialize() } else { b.step(dt) }.unwrap();
+        // body axes (the heave velocity tilts the relative wind, so wind axes differ);
+        // about the fixed reference point the deformed lattice has moved by h:
+        // M_deformed = M_heave + (h z) x F
+        let f_g = t_g(la.force);
+        let m_expected = t_g(la.moment) + uvlm::Vec3::new(0.0, 0.0, h).cross(&f_g);
+        let tol = 1e-9 * f_g.norm();
+        assert!(
+            (t_g(lb.force) - f_g).norm() < tol,
+            "step {k}: {lb:?} vs {la:?}"
+        );
+        assert!(
+            (t_g(lb.moment) - m_expected).norm() < tol,
+            "step {k}: {lb:?} vs {la:?}"
+        );
+    }
+}
+
+/// Max |CL difference| for t >= 0.05 s and max |CL| of a plate pitching about its
+/// leading edge by theta(t) = A (1 - cos wt) and the same plate with a full-chord
+/// flap hinged at the leading edge deflected by delta(t) = theta(t).
+fn pitch_vs_flap(dt: f64) -> (f64, f64) {
+    let (u, amp, omega) = (10.0, 3f64.to_radians(), 6.0 * PI);
+    let flap = common::Flap {
+        chord_fraction: 1.0,
+        panels: 4,
+        y_in: 0.0,
+        y_out: 2.0,
+    };
+    let l = wing(
+        &trapezoid(2.0, 1.0, 1.0, 0.0, 6, false),
+        4,
+        Some(flap),
+        reference(4.0, 1.0, 4.0, [0.0; 3]),
+    );
+    let mut a = Simulation::new(l.clone(), impulsive(false)).unwrap();
+    let mut b = Simulation::new(l, impulsive(false)).unwrap();
+    let (mut worst, mut scale) = (0.0f64, 0.0f64);
+    for k in 0..=(0.3 / dt).round() as usize {
+        let t = k as f64 * dt;
+        let (theta, rate) = (
+            amp * (1.0 - (omega * t).cos()),
+            amp * omega * (omega * t).sin(),
+        );
+        let mut pitch = uvlm::simulation::Inputs::at_rest(1);
+        pitch.velocity = [u * theta.cos(), 0.0, u * theta.sin()];
+        pitch.attitude = [0.0, theta, 0.0];
+        pitch.rates = [0.0, rate, 0.0];
+        let mut flapping = uvlm::simulation::Inputs::at_rest(1);
+        flapping.velocity = [u, 0.0, 0.0];
+        flapping.deflections = vec![theta];
+        a.set_inputs(&pitch).unwrap();
+        b.set_inputs(&flapping).unwrap();
+        let (la, lb) = if k == 0 {
+            (a.initialize().unwrap(), b.initialize().unwrap())
+        } else {
+            (a.step(dt).unwrap(), b.step(dt).unwrap())
+        };
+        if t >= 0.05 {
+            worst = worst.max((la.cl - lb.cl).abs());
+        }
+        scale = scale.max(la.cl.abs());
+    }
+    (worst, scale)
+}
+
+#[test]
+fn full_chord_flap_oscillation_equals_pitching_about_the_hinge() {
+    // A "flap" of 100 % chord hinged at the leading edge, deflected by delta(t), is
+    // the plate pitching about its leading edge by theta(t) = delta(t): the hinge-rate
+    // term of the right-hand side must reproduce the pitch rate q (Eq. 3.10).
+    // theta(t) = A (1 - cos wt) starts at rest, so both runs start from the same state.
+    // Differences: d delta/dt is the backward difference over the step (first order
+    // in dt) and the K V dt trailing-edge ring extension points along body x in pitch,
+    // along undeflected x with the flap.
+    // After the first steps (the start differs by O(1): delta' lags over step 1),
+    // the difference is first order in dt (measured 1.01e-2, 5.08e-3, 2.54e-3 for
+    // dt = 4, 2, 1 ms).
+    let (coarse, _) = pitch_vs_flap(0.004);
+    let (fine, scale) = pitch_vs_flap(0.002);
+    eprintln!("pitch vs full-chord flap: max |dCL| = {coarse:.2e} (dt 4 ms), {fine:.2e} (2 ms) of max |CL| {scale:.4}");
+    assert!(fine < 0.6 * coarse && fine < 0.01 * scale);
+}

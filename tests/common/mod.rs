@@ -26,7 +26,9 @@ pub fn wing(
         Some(f) => {
             let main = nx - f.panels;
             let h = 1.0 - f.chord_fraction;
-            let mut v: Vec<f64> = (0..=main).map(|r| h * r as f64 / main as f64).collect();
+            let mut v: Vec<f64> = (0..=main)
+                .map(|r| h * r as f64 / main.max(1) as f64)
+                .collect();
             v.extend((1..=f.panels).map(|r| h + f.chord_fraction * r as f64 / f.panels as f64));
             v
         }
