@@ -129,27 +129,27 @@ impl Segments {
         self.edges.is_empty()
     }
 
-    /// Velocity induced at `p`, cores `k * eps`; `buf` is scratch space.
-    fn at(&self, p: &Vec3, k: f64, buf: &mut Vec<(Vec3, f64)>) -> Vec3 {
+    /// Velocity induced at `p`, cores `k * eps`; `buf` is scratch space holding,
+    /// per vertex, r = p - v and r/|r| (None within the cut-off of the vertex).
+    fn at(&self, p: &Vec3, k: f64, buf: &mut Vec<Option<(Vec3, Vec3)>>) -> Vec3 {
         buf.clear();
         buf.extend(self.vertices.iter().map(|v| {
             let r = p - v;
-            (r, r.norm())
+            let n = r.norm();
+            (n >= CUTOFF).then(|| (r, r / n))
         }));
         let mut acc = Vec3::zeros();
         for e in &self.edges {
-            let (r1, n1) = buf[e.a];
-            let (r2, n2) = buf[e.b];
-            if n1 < CUTOFF || n2 < CUTOFF {
+            let (Some((r1, u1)), Some((r2, u2))) = (buf[e.a], buf[e.b]) else {
                 continue;
-            }
+            };
             let cross = r1.cross(&r2);
             let cross_norm = cross.norm();
             if cross_norm < CUTOFF * e.r0_norm || e.r0_norm == 0.0 {
                 continue;
             }
             let denom = cross_norm + k * e.eps * e.r0_norm;
-            let scale = e.gamma / FOUR_PI * e.r0.dot(&(r1 / n1 - r2 / n2)) / (denom * denom);
+            let scale = e.gamma / FOUR_PI * e.r0.dot(&(u1 - u2)) / (denom * denom);
             acc += cross * scale;
         }
         acc

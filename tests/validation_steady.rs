@@ -222,3 +222,43 @@ fn flapped_wing_steady_start_stays_trimmed() {
         assert!((cl / steady - 1.0).abs() < 0.01, "{cl} vs {steady}");
     }
 }
+
+#[test]
+fn body_rates_give_damping_of_the_right_sign_and_size() {
+    // Roll rate p > 0 (right wing down): the right wing's angle of attack grows, so
+    // Cl_p < 0, bounded by strip theory without induced velocities,
+    // Cl_p = -a0 / 6 per p b / (2 U) for a rectangular wing (a0 = 2 pi). Yaw rate
+    // r > 0: the left wing advances and lifts more, Cl_r > 0. Pitch rate q > 0 about
+    // the quarter chord: the tail-down rotation adds lift, CL_q > 0, Cm_q < 0.
+    let (ar, u) = (6.0, 30.0);
+    let l = rectangle(ar, 4, 16);
+    let base = level_flight(u, 4f64.to_radians(), 0);
+    let with = |rates: [f64; 3]| {
+        solve(
+            &l,
+            &uvlm::simulation::Inputs {
+                rates,
+                ..base.clone()
+            },
+            RHO,
+        )
+        .unwrap()
+        .loads
+    };
+    let p_hat = 0.01;
+    let p = with([p_hat * 2.0 * u / ar, 0.0, 0.0]);
+    let r = with([0.0, 0.0, p_hat * 2.0 * u / ar]);
+    let q = with([0.0, p_hat * 2.0 * u / 1.0, 0.0]);
+    let s0 = with([0.0; 3]);
+    let cl_p = p.cl_roll / p_hat;
+    let cl_r = r.cl_roll / p_hat;
+    eprintln!(
+        "AR 6: Cl_p {cl_p:.4} (strip theory {:.4}), Cl_r {cl_r:.4}, CL_q {:.4}, Cm_q {:.4}",
+        -2.0 * std::f64::consts::PI / 6.0,
+        (q.cl - s0.cl) / p_hat,
+        (q.cm - s0.cm) / p_hat
+    );
+    assert!(cl_p < 0.0 && cl_p > -2.0 * std::f64::consts::PI / 6.0);
+    assert!(cl_r > 0.0);
+    assert!(q.cl > s0.cl && q.cm < s0.cm);
+}
