@@ -422,6 +422,88 @@ impl Simulation {
         self.wake.rings()
     }
 
+    /// Checks the internal consistency of a simulation read from a saved state (which
+    /// `Deserialize` alone does not): array sizes match the lattice, numbers are
+    /// finite, indices in range. `Error::Value` names what is wrong.
+    pub fn check_state(&self) -> Result<()> {
+        let bad = |m: String| Err(Error::Value(format!("inconsistent simulation state: {m}")));
+        let n = self.lattice.panels.len();
+        let n_strips = self.lattice.strips.len();
+        let nc = self.lattice.controls.len();
+        if n == 0 || n_strips == 0 {
+            return bad("no panels".into());
+        }
+        for (s, strip) in self.lattice.strips.iter().enumerate() {
+            if strip.panels.is_empty() || strip.panels.end > n {
+                return bad(format!("strip {s} has an invalid panel range"));
+            }
+        }
+        for p in &self.lattice.panels {
+            if let Some(h) = &p.hinge {
+                if h.control >= nc {
+                    return bad("a hinge names a missing control".into());
+                }
+            }
+        }
+        validate_inputs(&self.lattice, &self.inputs)?;
+        let Some(rings) = &self.rings else {
+            return bad("no rings".into());
+        };
+        if rings.len() != n
+            || rings.te_panel.len() != n_strips
+            || rings.te_panel.iter().any(|&j| j >= n)
+        {
+            return bad("the rings do not match the lattice".into());
+        }
+        if rings.upstream.iter().flatten().any(|&u| u >= n) {
+            return bad("a ring index is out of range".into());
+        }
+        let sized = |v: &[f64]| v.is_empty() || v.len() == n;
+        if !sized(&self.gamma) || !sized(&self.sigma) || !sized(&self.delta_cp) {
+            return bad("the ring strengths do not match the lattice".into());
+        }
+        if self.started && (self.gamma.len() != n || self.sigma.len() != n) {
+            return bad("an initialised simulation without ring strengths".into());
+        }
+        if self.deflections.len() != nc || self.ring_deflections.len() != nc {
+            return bad("the deflections do not match the controls".into());
+        }
+        if let Some(d) = &self.deformation {
+            if d.displacement.len() != n || d.velocity.len() != n {
+                return bad("the deformation does not match the lattice".into());
+            }
+        }
+        self.wake
+            .check(n_strips)
+            .map_err(|m| Error::Value(format!("inconsistent simulation state: {m}")))?;
+        let numbers = self
+            .gamma
+            .iter()
+            .chain(&self.sigma)
+            .chain(&self.delta_cp)
+            .chain(&self.deflections)
+            .chain(self.placement.r0.iter())
+            .chain(self.placement.a_v.iter())
+            .chain(std::iter::once(&self.time));
+        let geometry = rings
+            .corners
+            .iter()
+            .chain(&rings.panel_corners)
+            .flatten()
+            .chain(&rings.colloc)
+            .chain(&rings.normal)
+            .flat_map(|v| v.iter());
+        if numbers
+            .chain(geometry)
+            .chain(&rings.area)
+            .chain(&rings.eps)
+            .any(|x| !x.is_finite())
+        {
+            return bad("non-finite numbers".into());
+        }
+        check_finite(&self.loads)
+    }
+
     fn advance(&mut self, dt: f64) -> Result<()> {
         let flight = FlightCondition::of(&self.inputs)?;
         self.ensure_factored()?;

@@ -116,6 +116,57 @@ impl Wake {
         }
     }
 
+    /// Checks the internal consistency of a wake (e.g. one read from a saved
+    /// state) for `n_strips` strips: index ranges, row sizes, finite numbers.
+    pub fn check(&self, n_strips: usize) -> Result<(), String> {
+        if self.strip_vertices.len() != n_strips || self.eps.len() != n_strips {
+            return Err(format!(
+                "the wake is laid out for {} strips, the lattice has {n_strips}",
+                self.strip_vertices.len()
+            ));
+        }
+        if self
+            .strip_vertices
+            .iter()
+            .flatten()
+            .any(|&v| v >= self.n_vertices)
+        {
+            return Err("a wake vertex index is out of range".into());
+        }
+        let rings_ok = if self.rows.is_empty() {
+            self.gamma.is_empty()
+        } else {
+            self.gamma.len() + 1 == self.rows.len()
+        };
+        if !rings_ok {
+            return Err(format!(
+                "{} wake vertex rows for {} ring rows",
+                self.rows.len(),
+                self.gamma.len()
+            ));
+        }
+        if self.rows.iter().any(|r| r.len() != self.n_vertices)
+            || self.gamma.iter().any(|g| g.len() != n_strips)
+        {
+            return Err("a wake row has the wrong length".into());
+        }
+        let finite = self
+            .rows
+            .iter()
+            .flatten()
+            .all(|p| p.iter().all(|x| x.is_finite()))
+            && self
+                .gamma
+                .iter()
+                .flatten()
+                .chain(&self.eps)
+                .all(|x| x.is_finite());
+        if !finite {
+            return Err("the wake holds non-finite numbers".into());
+        }
+        Ok(())
+    }
+
     /// Replaces the wake by `rows` with uniform strengths `gamma_te` per strip.
     pub fn lay(&mut self, rows: Vec<Vec<Vec3>>, gamma_te: &[f64]) {
         self.gamma = (1..rows.len()).map(|_| gamma_te.to_vec()).collect();

@@ -275,6 +275,15 @@ fn saved_state_continues_bit_identically() {
     .unwrap();
     run(&mut sim, &motion, 0.01, 10).unwrap();
     let json = serde_json::to_string(&sim).unwrap();
+    sim.check_state().unwrap();
+    // a tampered state is refused by check_state (not by serde alone)
+    let mut value: serde_json::Value = serde_json::from_str(&json).unwrap();
+    value["gamma"].as_array_mut().unwrap().pop();
+    let tampered: Simulation = serde_json::from_value(value).unwrap();
+    assert!(matches!(
+        tampered.check_state(),
+        Err(uvlm::error::Error::Value(_))
+    ));
     let mut copies = [
         sim.clone(),
         serde_json::from_str::<Simulation>(&json).unwrap(),
