@@ -178,3 +178,24 @@ pub fn run(sim: &mut Simulation, motion: &Motion, dt: f64, steps: usize) -> Resu
     }
     Ok(out)
 }
+
+/// Least-squares fit x(t) ~ mean + a sin(w t) + b cos(w t) over the samples
+/// `(t, x)`: returns `(mean, a, b)`; amplitude hypot(a, b), phase atan2(b, a)
+/// relative to sin(w t). For dynamic derivatives: fit over whole periods after the
+/// start-up transient.
+pub fn harmonic_fit(samples: &[(f64, f64)], omega: f64) -> Result<(f64, f64, f64)> {
+    // normal equations of the 3 basis functions 1, sin, cos
+    let mut m = nalgebra::Matrix3::<f64>::zeros();
+    let mut r = nalgebra::Vector3::<f64>::zeros();
+    for &(t, x) in samples {
+        let f = nalgebra::Vector3::new(1.0, (omega * t).sin(), (omega * t).cos());
+        m += f * f.transpose();
+        r += f * x;
+    }
+    let c = m
+        .lu()
+        .solve(&r)
+        .filter(|c| c.iter().all(|x| x.is_finite()))
+        .ok_or_else(|| Error::Value("too few samples for a harmonic fit".into()))?;
+    Ok((c[0], c[1], c[2]))
+}

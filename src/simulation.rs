@@ -340,6 +340,13 @@ impl Simulation {
     }
     /// Solve at the current time for the current inputs (steady start or impulsive
     /// start per the settings) and return the loads; call once before `step`.
+    ///
+    /// Steady start: the loads of [`steady::solve`]; the discrete wake is laid at the
+    /// first step (when dt is known). Impulsive start (also used when a deformation
+    /// is set, which the steady solution does not model): no wake, the rings close
+    /// at the trailing edge (the starting vortex); the loads are the circulatory
+    /// ones at t = 0+ (the added-mass impulse of a truly impulsive start is a delta
+    /// function; the first step's dSigma/dt carries the jump from this state).
     pub fn initialize(&mut self) -> Result<Loads> {
         let flight = FlightCondition::of(&self.inputs)?;
         self.time = 0.0;

@@ -117,11 +117,12 @@ fn heave_matches_theodorsen_at_high_aspect_ratio() {
     };
     let mut sim = Simulation::new(rectangle(50.0, 4, 12, true), impulsive(false)).unwrap();
     let h = run(&mut sim, &motion, dt, 2 * steps_per).unwrap();
-    let (mut a, mut b) = (0.0, 0.0);
-    for s in &h[steps_per + 1..] {
-        a += s.loads.cl * (omega * s.time).sin() * 2.0 / steps_per as f64;
-        b += s.loads.cl * (omega * s.time).cos() * 2.0 / steps_per as f64;
-    }
+    // the second period
+    let samples: Vec<(f64, f64)> = h[steps_per + 1..]
+        .iter()
+        .map(|s| (s.time, s.loads.cl))
+        .collect();
+    let (_, a, b) = uvlm::motion::harmonic_fit(&samples, omega).unwrap();
     let (m_amp, m_phase) = (a.hypot(b), b.atan2(a));
     eprintln!(
         "heave k = 0.5, AR 50: |CL| {m_amp:.4} (Theodorsen {amp:.4}), phase {:.2} deg ({:.2})",
