@@ -459,3 +459,50 @@ fn full_chord_flap_oscillation_equals_pitching_about_the_hinge() {
     eprintln!("pitch vs full-chord flap: max |dCL| = {coarse:.2e} (dt 4 ms), {fine:.2e} (2 ms) of max |CL| {scale:.4}");
     assert!(fine < 0.6 * coarse && fine < 0.01 * scale);
 }
+
+#[test]
+fn flying_through_still_air_equals_standing_in_the_wind() {
+    // Galilean invariance: an aircraft moving at V through still air and one held in
+    // place (any attitude) in a uniform wind of -A_V V see the same relative flow and
+    // the same wake relative to them, so the loads agree to round-off; this checks
+    // the frames (Eq. 3.8, 3.9), the wind in the right-hand side and the wake
+    // convection (Eq. 3.23).
+    let l = rectangle(4.0, 3, 5, false);
+    let attitude = [0.05, 0.1, 0.7];
+    let velocity = [20.0, 1.0, 2.0];
+    let a_v = uvlm::kinematics::body_to_earth(&attitude);
+    let wind = -(a_v * uvlm::Vec3::from(velocity));
+    let mut moving = uvlm::simulation::Inputs::at_rest(0);
+    moving.velocity = velocity;
+    moving.attitude = attitude;
+    moving.rates = [0.1, -0.2, 0.05];
+    let windy = uvlm::simulation::Inputs {
+        velocity: [0.0; 3],
+        wind_ned: wind.into(),
+        ..moving.clone()
+    };
+    for free_wake in [false, true] {
+        let settings = Settings {
+            free_wake,
+            max_wake_rows: 10,
+            ..Settings::default()
+        };
+        let mut a = Simulation::new(l.clone(), settings.clone()).unwrap();
+        let mut b = Simulation::new(l.clone(), settings).unwrap();
+        a.set_inputs(&moving).unwrap();
+        b.set_inputs(&windy).unwrap();
+        let (la, lb) = (a.initialize().unwrap(), b.initialize().unwrap());
+        assert!((la.cl - lb.cl).abs() < 1e-10);
+        for _ in 0..15 {
+            let (la, lb) = (a.step(0.01).unwrap(), b.step(0.01).unwrap());
+            for i in 0..3 {
+                assert!(
+                    (la.force[i] - lb.force[i]).abs() < 1e-8 * la.force[2].abs(),
+                    "{la:?} vs {lb:?}"
+                );
+                assert!((la.moment[i] - lb.moment[i]).abs() < 1e-8 * la.force[2].abs());
+            }
+            assert!((la.alpha - lb.alpha).abs() < 1e-12 && (la.beta - lb.beta).abs() < 1e-12);
+        }
+    }
+}
