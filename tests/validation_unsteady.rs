@@ -506,3 +506,56 @@ fn flying_through_still_air_equals_standing_in_the_wind() {
         }
     }
 }
+
+#[test]
+fn bending_mode_runs_and_moves_the_lattice() {
+    // Eq. 4.1 mode: zero at the root, ~1 at the tip (the polynomial sums to 0.99997).
+    assert_eq!(uvlm::motion::bending_mode(0.0), 0.0);
+    assert!((uvlm::motion::bending_mode(1.0) - 1.0).abs() < 1e-4);
+    assert_eq!(
+        uvlm::motion::bending_mode(-0.5),
+        uvlm::motion::bending_mode(0.5)
+    );
+    // thesis 4.5: AR 3, 8 x 8 per half, k = 0.47, V = 82.7 m/s (c = 1 m)
+    let (u, c, k) = (82.7, 1.0, 0.47);
+    let omega = 2.0 * k * u / c;
+    let l = rectangle(3.0, 8, 8, false);
+    let motion = Motion {
+        speed: u,
+        bending: Some(Harmonic {
+            amplitude: 0.05,
+            frequency: omega / TAU,
+        }),
+        ..Motion::default()
+    };
+    let mut sim = Simulation::new(
+        l,
+        Settings {
+            max_wake_rows: 40,
+            ..Settings::default()
+        },
+    )
+    .unwrap();
+    let steps = 40;
+    let dt = TAU / omega / steps as f64;
+    let h = run(&mut sim, &motion, dt, steps).unwrap();
+    let tip_z = sim
+        .rings()
+        .panel_corners
+        .iter()
+        .flatten()
+        .map(|p| p.z)
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(
+        tip_z.abs() < 1e-6,
+        "after a full period the mode is back at zero: {tip_z}"
+    );
+    let (lo, hi) = h
+        .iter()
+        .map(|s| s.loads.cl)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x), b.max(x))
+        });
+    eprintln!("bending: CL between {lo:.4} and {hi:.4}");
+    assert!(lo < -0.01 && hi > 0.01 && h.iter().all(|s| s.loads.cl.is_finite()));
+}
