@@ -157,14 +157,28 @@ impl Segments {
 }
 
 /// Velocities induced at all `points` by `segments`, each with core `k * eps`.
+/// Bitwise-equal points (e.g. the shared side-segment midpoints of adjacent rings)
+/// are evaluated once.
 pub fn induced(points: &[Vec3], segments: &Segments, k: f64) -> Vec<Vec3> {
     if segments.is_empty() {
         return vec![Vec3::zeros(); points.len()];
     }
-    points
+    let mut index: HashMap<[u64; 3], usize> = HashMap::with_capacity(points.len());
+    let mut unique = Vec::with_capacity(points.len());
+    let slot: Vec<usize> = points
+        .iter()
+        .map(|p| {
+            *index.entry(key(p)).or_insert_with(|| {
+                unique.push(*p);
+                unique.len() - 1
+            })
+        })
+        .collect();
+    let v: Vec<Vec3> = unique
         .par_iter()
         .map_init(Vec::new, |buf, p| segments.at(p, k, buf))
-        .collect()
+        .collect();
+    slot.iter().map(|&i| v[i]).collect()
 }
 fn key(p: &Vec3) -> [u64; 3] {
     [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]
