@@ -117,11 +117,12 @@ fn heave_matches_theodorsen_at_high_aspect_ratio() {
     };
     let mut sim = Simulation::new(rectangle(50.0, 4, 12, true), impulsive(false)).unwrap();
     let h = run(&mut sim, &motion, dt, 2 * steps_per).unwrap();
-    let (mut a, mut b) = (0.0, 0.0);
-    for s in &h[steps_per + 1..] {
-        a += s.loads.cl * (omega * s.time).sin() * 2.0 / steps_per as f64;
-        b += s.loads.cl * (omega * s.time).cos() * 2.0 / steps_per as f64;
-    }
+    // the second period
+    let samples: Vec<(f64, f64)> = h[steps_per + 1..]
+        .iter()
+        .map(|s| (s.time, s.loads.cl))
+        .collect();
+    let (_, a, b) = uvlm::motion::harmonic_fit(&samples, omega).unwrap();
     let (m_amp, m_phase) = (a.hypot(b), b.atan2(a));
     eprintln!(
         "heave k = 0.5, AR 50: |CL| {m_amp:.4} (Theodorsen {amp:.4}), phase {:.2} deg ({:.2})",
@@ -275,7 +276,16 @@ fn saved_state_continues_bit_identically() {
     .unwrap();
     run(&mut sim, &motion, 0.01, 10).unwrap();
     let json = serde_json::to_string(&sim).unwrap();
-    let mut copies = vec![
+    sim.check_state().unwrap();
+    // a tampered state is refused by check_state (not by serde alone)
+    let mut value: serde_json::Value = serde_json::from_str(&json).unwrap();
+    value["gamma"].as_array_mut().unwrap().pop();
+    let tampered: Simulation = serde_json::from_value(value).unwrap();
+    assert!(matches!(
+        tampered.check_state(),
+        Err(uvlm::error::Error::Value(_))
+    ));
+    let mut copies = [
         sim.clone(),
         serde_json::from_str::<Simulation>(&json).unwrap(),
     ];
@@ -310,7 +320,242 @@ fn bad_steps_and_inputs_are_clear_errors() {
     // the failed step left the state intact
     sim.set_inputs(&level_flight(10.0, 0.1, 0)).unwrap();
     assert!(sim.step(0.01).unwrap().cl > 0.0);
-    let mut s = Settings::default();
-    s.rho = -1.0;
+    let s = Settings {
+        rho: -1.0,
+        ..Settings::default()
+    };
     assert!(Simulation::new(rectangle(4.0, 2, 2, false), s).is_err());
+}
+
+#[test]
+fn prescribed_deformation_equals_the_same_motion_as_heave() {
+    // A uniform deformation dz = h (Eq. 3.11 velocity term dh/dt) puts every point
+    // where the heave motion puts it, with the same surface velocity, so both give the
+    // same forces to round-off (here the lattice is rebuilt and refactored each step).
+    // alpha = 0: body z is then the earth vertical, the direction of both motions;
+    // te_factor = 0: the K V dt extension would differ (V includes dh/dt in heave).
+    let (u, dt) = (10.0, 0.005);
+    let heave = Harmonic {
+        amplitude: 0.05,
+        frequency: 2.0,
+    };
+    let motion = Motion {
+        speed: u,
+        heave: Some(heave),
+        ..Motion::default()
+    };
+    let still = Motion {
+        heave: None,
+        ..motion.clone()
+    };
+    let l = rectangle(4.0, 4, 6, false);
+    let settings = Settings {
+        te_factor: 0.0,
+        ..impulsive(true)
+    };
+    let mut a = Simulation::new(l.clone(), settings.clone()).unwrap();
+    let mut b = Simulation::new(l.clone(), settings).unwrap();
+    let uniform = |h: f64, rate: f64| {
+        let z = |s: f64| {
+            l.panels
+                .iter()
+                .map(|_| [uvlm::Vec3::new(0.0, 0.0, s); 4])
+                .collect::<Vec<_>>()
+        };
+        uvlm::kinematics::Deformation {
+            displacement: z(h),
+            velocity: z(rate),
+        }
+    };
+    let t_g = |v: [f64; 3]| uvlm::Vec3::new(-v[0], v[1], -v[2]);
+    for k in 0..=60 {
+        let t = k as f64 * dt;
+        a.set_inputs(&motion.inputs(t, 0).unwrap()).unwrap();
+        b.set_inputs(&still.inputs(t, 0).unwrap()).unwrap();
+        let la = if k == 0 { a.initialize() } else { a.step(dt) }.unwrap();
+        // the height the heave run reached (earth z is down)
+        let h = -a.placement().r0.z;
+        b.set_deformation(Some(uniform(h, heave.rate(t)))).unwrap();
+        let lb = if k == 0 { b.initialize() } else { b.step(dt) }.unwrap();
+        // body axes (the heave velocity tilts the relative wind, so wind axes differ);
+        // about the fixed reference point the deformed lattice has moved by h:
+        // M_deformed = M_heave + (h z) x F
+        let f_g = t_g(la.force);
+        let m_expected = t_g(la.moment) + uvlm::Vec3::new(0.0, 0.0, h).cross(&f_g);
+        let tol = 1e-9 * f_g.norm();
+        assert!(
+            (t_g(lb.force) - f_g).norm() < tol,
+            "step {k}: {lb:?} vs {la:?}"
+        );
+        assert!(
+            (t_g(lb.moment) - m_expected).norm() < tol,
+            "step {k}: {lb:?} vs {la:?}"
+        );
+    }
+}
+
+/// Max |CL difference| for t >= 0.05 s and max |CL| of a plate pitching about its
+/// leading edge by theta(t) = A (1 - cos wt) and the same plate with a full-chord
+/// flap hinged at the leading edge deflected by delta(t) = theta(t).
+fn pitch_vs_flap(dt: f64) -> (f64, f64) {
+    let (u, amp, omega) = (10.0, 3f64.to_radians(), 6.0 * PI);
+    let flap = common::Flap {
+        chord_fraction: 1.0,
+        panels: 4,
+        y_in: 0.0,
+        y_out: 2.0,
+    };
+    let l = wing(
+        &trapezoid(2.0, 1.0, 1.0, 0.0, 6, false),
+        4,
+        Some(flap),
+        reference(4.0, 1.0, 4.0, [0.0; 3]),
+    );
+    let mut a = Simulation::new(l.clone(), impulsive(false)).unwrap();
+    let mut b = Simulation::new(l, impulsive(false)).unwrap();
+    let (mut worst, mut scale) = (0.0f64, 0.0f64);
+    for k in 0..=(0.3 / dt).round() as usize {
+        let t = k as f64 * dt;
+        let (theta, rate) = (
+            amp * (1.0 - (omega * t).cos()),
+            amp * omega * (omega * t).sin(),
+        );
+        let mut pitch = uvlm::simulation::Inputs::at_rest(1);
+        pitch.velocity = [u * theta.cos(), 0.0, u * theta.sin()];
+        pitch.attitude = [0.0, theta, 0.0];
+        pitch.rates = [0.0, rate, 0.0];
+        let mut flapping = uvlm::simulation::Inputs::at_rest(1);
+        flapping.velocity = [u, 0.0, 0.0];
+        flapping.deflections = vec![theta];
+        a.set_inputs(&pitch).unwrap();
+        b.set_inputs(&flapping).unwrap();
+        let (la, lb) = if k == 0 {
+            (a.initialize().unwrap(), b.initialize().unwrap())
+        } else {
+            (a.step(dt).unwrap(), b.step(dt).unwrap())
+        };
+        if t >= 0.05 {
+            worst = worst.max((la.cl - lb.cl).abs());
+        }
+        scale = scale.max(la.cl.abs());
+    }
+    (worst, scale)
+}
+
+#[test]
+fn full_chord_flap_oscillation_equals_pitching_about_the_hinge() {
+    // A "flap" of 100 % chord hinged at the leading edge, deflected by delta(t), is
+    // the plate pitching about its leading edge by theta(t) = delta(t): the hinge-rate
+    // term of the right-hand side must reproduce the pitch rate q (Eq. 3.10).
+    // theta(t) = A (1 - cos wt) starts at rest, so both runs start from the same state.
+    // Differences: d delta/dt is the backward difference over the step (first order
+    // in dt) and the K V dt trailing-edge ring extension points along body x in pitch,
+    // along undeflected x with the flap.
+    // After the first steps (the start differs by O(1): delta' lags over step 1),
+    // the difference is first order in dt (measured 1.01e-2, 5.08e-3, 2.54e-3 for
+    // dt = 4, 2, 1 ms).
+    let (coarse, _) = pitch_vs_flap(0.004);
+    let (fine, scale) = pitch_vs_flap(0.002);
+    eprintln!("pitch vs full-chord flap: max |dCL| = {coarse:.2e} (dt 4 ms), {fine:.2e} (2 ms) of max |CL| {scale:.4}");
+    assert!(fine < 0.6 * coarse && fine < 0.01 * scale);
+}
+
+#[test]
+fn flying_through_still_air_equals_standing_in_the_wind() {
+    // Galilean invariance: an aircraft moving at V through still air and one held in
+    // place (any attitude) in a uniform wind of -A_V V see the same relative flow and
+    // the same wake relative to them, so the loads agree to round-off; this checks
+    // the frames (Eq. 3.8, 3.9), the wind in the right-hand side and the wake
+    // convection (Eq. 3.23).
+    let l = rectangle(4.0, 3, 5, false);
+    let attitude = [0.05, 0.1, 0.7];
+    let velocity = [20.0, 1.0, 2.0];
+    let a_v = uvlm::kinematics::body_to_earth(&attitude);
+    let wind = -(a_v * uvlm::Vec3::from(velocity));
+    let mut moving = uvlm::simulation::Inputs::at_rest(0);
+    moving.velocity = velocity;
+    moving.attitude = attitude;
+    moving.rates = [0.1, -0.2, 0.05];
+    let windy = uvlm::simulation::Inputs {
+        velocity: [0.0; 3],
+        wind_ned: wind.into(),
+        ..moving.clone()
+    };
+    for free_wake in [false, true] {
+        let settings = Settings {
+            free_wake,
+            max_wake_rows: 10,
+            ..Settings::default()
+        };
+        let mut a = Simulation::new(l.clone(), settings.clone()).unwrap();
+        let mut b = Simulation::new(l.clone(), settings).unwrap();
+        a.set_inputs(&moving).unwrap();
+        b.set_inputs(&windy).unwrap();
+        let (la, lb) = (a.initialize().unwrap(), b.initialize().unwrap());
+        assert!((la.cl - lb.cl).abs() < 1e-10);
+        for _ in 0..15 {
+            let (la, lb) = (a.step(0.01).unwrap(), b.step(0.01).unwrap());
+            for i in 0..3 {
+                assert!(
+                    (la.force[i] - lb.force[i]).abs() < 1e-8 * la.force[2].abs(),
+                    "{la:?} vs {lb:?}"
+                );
+                assert!((la.moment[i] - lb.moment[i]).abs() < 1e-8 * la.force[2].abs());
+            }
+            assert!((la.alpha - lb.alpha).abs() < 1e-12 && (la.beta - lb.beta).abs() < 1e-12);
+        }
+    }
+}
+
+#[test]
+fn bending_mode_runs_and_moves_the_lattice() {
+    // Eq. 4.1 mode: zero at the root, ~1 at the tip (the polynomial sums to 0.99997).
+    assert_eq!(uvlm::motion::bending_mode(0.0), 0.0);
+    assert!((uvlm::motion::bending_mode(1.0) - 1.0).abs() < 1e-4);
+    assert_eq!(
+        uvlm::motion::bending_mode(-0.5),
+        uvlm::motion::bending_mode(0.5)
+    );
+    // thesis 4.5: AR 3, 8 x 8 per half, k = 0.47, V = 82.7 m/s (c = 1 m)
+    let (u, c, k) = (82.7, 1.0, 0.47);
+    let omega = 2.0 * k * u / c;
+    let l = rectangle(3.0, 8, 8, false);
+    let motion = Motion {
+        speed: u,
+        bending: Some(Harmonic {
+            amplitude: 0.05,
+            frequency: omega / TAU,
+        }),
+        ..Motion::default()
+    };
+    let mut sim = Simulation::new(
+        l,
+        Settings {
+            max_wake_rows: 40,
+            ..Settings::default()
+        },
+    )
+    .unwrap();
+    let steps = 40;
+    let dt = TAU / omega / steps as f64;
+    let h = run(&mut sim, &motion, dt, steps).unwrap();
+    let tip_z = sim
+        .rings()
+        .panel_corners
+        .iter()
+        .flatten()
+        .map(|p| p.z)
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(
+        tip_z.abs() < 1e-6,
+        "after a full period the mode is back at zero: {tip_z}"
+    );
+    let (lo, hi) = h
+        .iter()
+        .map(|s| s.loads.cl)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x), b.max(x))
+        });
+    eprintln!("bending: CL between {lo:.4} and {hi:.4}");
+    assert!(lo < -0.01 && hi > 0.01 && h.iter().all(|s| s.loads.cl.is_finite()));
 }
