@@ -98,7 +98,7 @@ fn random_call_sequences_never_crash_or_publish_nan() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(1500);
-    let seed = 0x5eed_0f_f00d;
+    let seed = 0x5eed_f00d;
     let mut rng = Rng(seed);
     let n_vars = fmu.model.table.variables.len() as u32;
     let max_wake_rows = fmu.vr("max_wake_rows");

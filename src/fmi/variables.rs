@@ -773,6 +773,21 @@ mod tests {
     }
 
     #[test]
+    fn the_model_description_readme_lists_every_variable() {
+        let readme = include_str!("../../modelDescription/README.md");
+        for v in table().variables {
+            let name = match v.binding {
+                Binding::Deflection(_) => "delta_<name>".to_string(),
+                _ => v.name,
+            };
+            assert!(
+                readme.contains(&format!("`{name}`")),
+                "{name} missing in the README"
+            );
+        }
+    }
+
+    #[test]
     fn format_real_round_trips() {
         for x in [0.0, 1.0, 1.225, 0.1, 1e-300, 123456789.0, -2.5e17] {
             let s = format_real(x);
