@@ -1,1 +1,155 @@
-//! (to be written: see src/lib.rs for the layering)
+//! The unsteady wake (thesis 3.3.5, Katz & Plotkin ch. 13): rows of vertices in the
+//! earth frame, row 0 attached to the back corners of the wing's trailing-edge
+//! rings, one row of rings per time step; ring (k, s) spans rows k and k+1 behind
+//! strip s and keeps the strength the trailing-edge ring had when it was shed
+//! (Kelvin, Eq. 2.29). Adjacent strips share their wake vertices where their
+//! trailing-edge corners coincide (and move alike), so the sheet has no gaps.
+
+use crate::kernel::{SegmentSet, Segments};
+use crate::Vec3;
+use serde::{Deserialize, Serialize};
+use std::collections::{HashMap, VecDeque};
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Wake {
+    /// Vertex indices (a, b) of each strip's trailing-edge corners.
+    strip_vertices: Vec<[usize; 2]>,
+    n_vertices: usize,
+    /// eps (Eq. 3.26) of each strip's trailing-edge panel: core of its wake rings.
+    eps: Vec<f64>,
+    /// Vertex rows, earth frame, newest (attached) first.
+    rows: VecDeque<Vec<Vec3>>,
+    /// Ring strengths per ring row (between rows k and k+1) and strip.
+    gamma: VecDeque<Vec<f64>>,
+}
+
+impl Wake {
+    /// An empty wake for strips whose trailing-edge corners `(a, b)` are given
+    /// (aircraft axes, undeflected lattice): strips share a wake vertex where these
+    /// corners are bitwise equal. The sheet stays continuous at the side edge of a
+    /// deflected control surface (the shared vertex follows the first strip; the
+    /// neighbour's trailing-edge corner is off it by the small deflection gap),
+    /// rather than shedding two nearly coincident free vortex lines there, which a
+    /// free wake without wake core (k_wake = 0) cannot resolve.
+    pub fn new(te: &[(Vec3, Vec3)], eps: Vec<f64>) -> Wake {
+        let mut strip_vertices = Vec::with_capacity(te.len());
+        let mut index: HashMap<[u64; 3], usize> = HashMap::new();
+        let mut vertex = |p: &Vec3| {
+            let n = index.len();
+            *index
+                .entry([p.x.to_bits(), p.y.to_bits(), p.z.to_bits()])
+                .or_insert(n)
+        };
+        for (a, b) in te {
+            strip_vertices.push([vertex(a), vertex(b)]);
+        }
+        let n_vertices = index.len();
+        Wake {
+            strip_vertices,
+            n_vertices,
+            eps,
+            rows: VecDeque::new(),
+            gamma: VecDeque::new(),
+        }
+    }
+
+    /// Number of wake rings.
+    pub fn rings(&self) -> usize {
+        self.gamma.len() * self.strip_vertices.len()
+    }
+
+    /// Number of ring rows.
+    pub fn ring_rows(&self) -> usize {
+        self.gamma.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty()
+    }
+
+    /// All vertices, row by row (earth frame).
+    pub fn vertices(&self) -> Vec<Vec3> {
+        self.rows.iter().flatten().copied().collect()
+    }
+
+    /// Vertex row `k` (earth frame).
+    pub fn row(&self, k: usize) -> &[Vec3] {
+        &self.rows[k]
+    }
+
+    /// Ring strengths of ring row `k`, per strip.
+    pub fn strengths(&self, k: usize) -> &[f64] {
+        &self.gamma[k]
+    }
+
+    /// One vertex row from the strips' trailing-edge corners `(a, b)`.
+    pub fn vertex_row(&self, te: &[(Vec3, Vec3)]) -> Vec<Vec3> {
+        let mut row = vec![Vec3::zeros(); self.n_vertices];
+        for (v, (a, b)) in self.strip_vertices.iter().zip(te).rev() {
+            row[v[0]] = *a;
+            row[v[1]] = *b;
+        }
+        row
+    }
+
+    /// Moves every vertex by `velocity * dt` (Eq. 3.23); `velocity` in
+    /// [`Wake::vertices`] order.
+    pub fn convect(&mut self, velocity: &[Vec3], dt: f64) {
+        for (p, v) in self.rows.iter_mut().flatten().zip(velocity) {
+            *p += v * dt;
+        }
+    }
+
+    /// Attaches a new vertex row 0; when a previous row exists, the new ring row
+    /// between them gets `gamma_te` (the trailing-edge strengths of the last
+    /// solution). Keeps at most `max_rows` ring rows (0 = unlimited).
+    pub fn shed(&mut self, row0: Vec<Vec3>, gamma_te: Vec<f64>, max_rows: usize) {
+        if !self.rows.is_empty() {
+            self.gamma.push_front(gamma_te);
+        }
+        self.rows.push_front(row0);
+        if max_rows > 0 {
+            while self.gamma.len() > max_rows {
+                self.gamma.pop_back();
+                self.rows.pop_back();
+            }
+        }
+    }
+
+    /// Replaces the wake by `rows` with uniform strengths `gamma_te` per strip.
+    pub fn lay(&mut self, rows: Vec<Vec<Vec3>>, gamma_te: &[f64]) {
+        self.gamma = (1..rows.len()).map(|_| gamma_te.to_vec()).collect();
+        self.rows = rows.into();
+    }
+
+    fn ring(&self, k: usize, s: usize) -> [Vec3; 4] {
+        let [a, b] = self.strip_vertices[s];
+        [
+            self.rows[k][a],
+            self.rows[k][b],
+            self.rows[k + 1][b],
+            self.rows[k + 1][a],
+        ]
+    }
+
+    /// The rings of strip `s` with unit strength, as segments (for folding a
+    /// uniform-strength wake into the influence matrix).
+    pub fn strip_unit_segments(&self, s: usize) -> Segments {
+        let mut set = SegmentSet::new();
+        for k in 0..self.gamma.len() {
+            set.add_ring(&self.ring(k, s), 1.0, self.eps[s]);
+        }
+        set.finish()
+    }
+
+    /// All wake rings with their strengths, shared edges merged.
+    pub fn segments(&self) -> Segments {
+        let mut set = SegmentSet::new();
+        for (k, g) in self.gamma.iter().enumerate() {
+            for (s, gs) in g.iter().enumerate() {
+                set.add_ring(&self.ring(k, s), *gs, self.eps[s]);
+            }
+        }
+        set.finish()
+    }
+}
