@@ -639,3 +639,51 @@ fn string_and_boolean_parameters() {
     assert_eq!(s.set_integer("vtk_every", 0), FMI2_ERROR);
     s.expect_error("below its minimum 1");
 }
+
+#[test]
+fn refused_initial_inputs_can_be_corrected() {
+    let fmu = transport();
+    let s = Slave::new(fmu);
+    assert_eq!(s.set_integer("max_wake_rows", WAKE_ROWS), FMI2_OK);
+    assert_eq!(s.setup(0.0), FMI2_OK);
+    assert_eq!(s.enter_init(), FMI2_OK);
+    assert_eq!(s.set_real(&["u"], &[0.0]), FMI2_OK);
+    assert_eq!(s.exit_init(), FMI2_ERROR);
+    s.expect_error("fmi2ExitInitializationMode: the initial solution failed");
+    let init = initial_inputs(fmu);
+    assert_eq!(s.set_real(&["u", "w"], &[init[0].1, init[1].1]), FMI2_OK);
+    assert_eq!(s.exit_init(), FMI2_OK, "{:?}", s.take_log());
+    assert_eq!(s.do_step(0.0, fmu.model.step_size), FMI2_OK);
+}
+
+#[test]
+fn a_failing_step_keeps_the_last_outputs_and_rollback_recovers() {
+    let fmu = transport();
+    let s = ready(fmu);
+    let h = fmu.model.step_size;
+    run(&s, 0, 3, 0.0);
+    let mut state: fmi2FMUstate = std::ptr::null_mut();
+    assert_eq!(unsafe { (fmu.api.get_fmu_state)(s.c, &mut state) }, FMI2_OK);
+    let before = s.outputs();
+    // no airspeed: the solver refuses the step
+    assert_eq!(s.set_real(&["u", "w"], &[0.0, 0.0]), FMI2_OK);
+    assert_eq!(s.do_step(3.0 * h, h), FMI2_ERROR);
+    s.expect_error("fmi2DoStep: step from t = ");
+    assert_eq!(s.outputs(), before, "outputs keep the last valid values");
+    let mut t = f64::NAN;
+    let st = unsafe { (fmu.api.get_real_status)(s.c, FMI2_LAST_SUCCESSFUL_TIME, &mut t) };
+    assert_eq!(st, FMI2_OK);
+    assert!((t - 3.0 * h).abs() < 1e-15);
+    // the instance is in the error state now ...
+    assert_eq!(s.do_step(3.0 * h, h), FMI2_ERROR);
+    s.expect_error("called in state 'error'");
+    // ... and the saved state brings it back, inputs included
+    assert_eq!(unsafe { (fmu.api.set_fmu_state)(s.c, state) }, FMI2_OK);
+    let again = run(&s, 3, 2, 3.0 * h);
+    assert_eq!(unsafe { (fmu.api.set_fmu_state)(s.c, state) }, FMI2_OK);
+    assert_eq!(run(&s, 3, 2, 3.0 * h), again);
+    assert_eq!(
+        unsafe { (fmu.api.free_fmu_state)(s.c, &mut state) },
+        FMI2_OK
+    );
+}

@@ -3,11 +3,12 @@
 //! pointers, turn C arrays into slices and call these methods.
 //!
 //! Error policy: a call that is wrong (wrong state, unknown value reference, wrong
-//! type, NaN or infinite value, bad argument) returns `Err(message)` and changes
-//! nothing, so the master may correct it and go on. A failure of the computation
-//! itself (the solver diverges, the initial solution fails) also moves the
-//! instance to [`Phase::Error`], from which fmi2Reset, fmi2SetFMUstate or
-//! fmi2FreeInstance lead on; the outputs keep the last valid values.
+//! type, NaN or infinite value, bad argument, initial inputs the solver refuses)
+//! returns `Err(message)` and changes nothing, so the master may correct it and go
+//! on. A failure of the computation itself (a step fails, the initial solve
+//! diverges) also moves the instance to [`Phase::Error`], from which fmi2Reset,
+//! fmi2SetFMUstate or fmi2FreeInstance lead on; the outputs keep the last valid
+//! values.
 
 use super::logging::Log;
 use super::model::{aircraft_in_resources, path_from_uri, Model};
@@ -273,6 +274,12 @@ impl Instance {
                 self.sim = Some(sim);
                 self.dirty = false;
                 Ok(())
+            }
+            // Inputs the solver refuses (no airspeed, flow from behind) leave the
+            // instance as it was, so the master can correct them; a failing solve
+            // is an error state. The simulation is discarded either way.
+            Err(e @ crate::error::Error::Value(_)) => {
+                Err(format!("the initial solution failed: {e}"))
             }
             Err(e) => {
                 self.phase = Phase::Error;
