@@ -145,6 +145,13 @@ pub fn package(model: &Model, library: &Path, output: &Path) -> Result<()> {
     let io = |what: &str, e: &dyn std::fmt::Display| Error::Other(format!("{what}: {e}"));
     let read = |p: &Path| std::fs::read(p).map_err(|e| io(&p.display().to_string(), &e));
     let (aircraft_rel, resources) = resource_layout(model)?;
+    let binary = read(library)?;
+    if !binary.starts_with(b"\x7fELF") {
+        return Err(Error::Input(format!(
+            "{} is not a shared library (expected the uvlm cdylib, libuvlm.so)",
+            library.display()
+        )));
+    }
     let mut entries: Vec<(String, Vec<u8>, u32)> = vec![
         (
             "modelDescription.xml".into(),
@@ -153,7 +160,7 @@ pub fn package(model: &Model, library: &Path, output: &Path) -> Result<()> {
         ),
         (
             format!("binaries/linux64/{}.so", model.model_identifier),
-            read(library)?,
+            binary,
             0o755,
         ),
         (

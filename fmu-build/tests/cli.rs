@@ -1,0 +1,104 @@
+//! The `fmu-build` command as issue 3 spells it: a bad aircraft file fails the
+//! build with a message naming it, a good one gives an FMU with the FMI layout.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn fmu_build(args: &[&str]) -> (bool, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_fmu-build"))
+        .args(args)
+        .output()
+        .expect("run fmu-build");
+    let text =
+        String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
+    (out.status.success(), text)
+}
+
+/// A stand-in for the cdylib: packaging copies it, checking only that it is ELF.
+fn fake_library(dir: &Path) -> PathBuf {
+    let lib = dir.join("libfake.so");
+    std::fs::write(&lib, b"\x7fELF fake").unwrap();
+    lib
+}
+
+#[test]
+fn bad_aircraft_files_fail_with_a_clear_message() {
+    let dir = scratch("cli-bad");
+    let lib = fake_library(&dir);
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, "name = \"bad\"\n[[wing]]\nname = 3\n").unwrap();
+    let out = dir.join("bad.fmu");
+    let (ok, text) = fmu_build(&[
+        "--aircraft",
+        bad.to_str().unwrap(),
+        "--output",
+        out.to_str().unwrap(),
+        "--library",
+        lib.to_str().unwrap(),
+    ]);
+    assert!(!ok, "{text}");
+    assert!(text.contains("bad.toml"), "{text}");
+    assert!(!out.exists());
+    let missing = dir.join("missing.toml");
+    let (ok, text) = fmu_build(&["--aircraft", missing.to_str().unwrap()]);
+    assert!(!ok);
+    assert!(text.contains("missing.toml"), "{text}");
+}
+
+#[test]
+fn a_library_that_is_not_a_shared_object_is_refused() {
+    let dir = scratch("cli-lib");
+    let not_lib = dir.join("readme.txt");
+    std::fs::write(&not_lib, "hello").unwrap();
+    let out = dir.join("x.fmu");
+    let (ok, text) = fmu_build(&[
+        "--output",
+        out.to_str().unwrap(),
+        "--library",
+        not_lib.to_str().unwrap(),
+    ]);
+    assert!(!ok);
+    assert!(text.contains("is not a shared library"), "{text}");
+}
+
+#[test]
+fn the_default_aircraft_packs_into_the_fmi_layout() {
+    let dir = scratch("cli-good");
+    let lib = fake_library(&dir);
+    let out = dir.join("sub/transport.fmu");
+    let (ok, text) = fmu_build(&[
+        "--aircraft",
+        fmu_build::default_aircraft().to_str().unwrap(),
+        "--output",
+        out.to_str().unwrap(),
+        "--library",
+        lib.to_str().unwrap(),
+    ]);
+    assert!(ok, "{text}");
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(&out).unwrap()).unwrap();
+    let names: Vec<String> = (0..zip.len())
+        .map(|i| zip.by_index(i).unwrap().name().unwrap().to_string())
+        .collect();
+    for n in [
+        "modelDescription.xml",
+        "binaries/linux64/transport.so",
+        "documentation/index.html",
+        "resources/fmu-aircraft.txt",
+        "resources/transport.toml",
+    ] {
+        assert!(names.iter().any(|x| x == n), "{n} missing in {names:?}");
+    }
+    let model = uvlm::fmi::Model::load(&fmu_build::default_aircraft()).unwrap();
+    assert!(text.contains(&model.guid), "{text}");
+    assert_eq!(
+        fmu_build::default_output(&model).file_name().unwrap(),
+        "transport.fmu"
+    );
+}
