@@ -137,7 +137,22 @@ fn model_description_is_the_table() {
         .unwrap();
         assert_eq!(packed, std::fs::read(&src).unwrap(), "{rel}");
     }
-    assert!(zip.by_name("documentation/index.html").is_ok());
+    let mut html = String::new();
+    std::io::Read::read_to_string(
+        &mut zip.by_name("documentation/index.html").unwrap(),
+        &mut html,
+    )
+    .unwrap();
+    for v in &fmu.model.table.variables {
+        assert!(
+            html.contains(&format!("<code>{}</code>", v.name)),
+            "{} undocumented",
+            v.name
+        );
+    }
+    for topic in ["Frames and sign conventions", "Behaviour", "Log categories"] {
+        assert!(html.contains(topic), "{topic}");
+    }
 }
 
 #[test]

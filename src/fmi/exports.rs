@@ -54,7 +54,8 @@ unsafe fn guarded(
     }));
     let status = match result {
         Ok(Ok(status)) => {
-            inst.log.trace(&format!("{call}: status {status}"));
+            inst.log
+                .trace(&format!("{call} -> {}", status_name(status)));
             status
         }
         Ok(Err(message)) => {
@@ -161,7 +162,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
     }));
     match result {
         Ok(Ok(inst)) => {
-            inst.log.trace("fmi2Instantiate: status 0");
+            inst.log.trace("fmi2Instantiate -> instance created");
             Box::into_raw(inst) as fmi2Component
         }
         Ok(Err((log, message))) => {
@@ -563,6 +564,9 @@ pub unsafe extern "C" fn fmi2DoStep(
     _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
 ) -> fmi2Status {
     guarded(c, "fmi2DoStep", |inst| {
+        inst.log.trace(&format!(
+            "fmi2DoStep(t = {currentCommunicationPoint}, h = {communicationStepSize})"
+        ));
         inst.do_step(currentCommunicationPoint, communicationStepSize)
     })
 }

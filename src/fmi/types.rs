@@ -31,6 +31,19 @@ pub const FMI2_ERROR: fmi2Status = 3;
 pub const FMI2_FATAL: fmi2Status = 4;
 pub const FMI2_PENDING: fmi2Status = 5;
 
+/// Name of a status, for messages.
+pub fn status_name(status: fmi2Status) -> &'static str {
+    match status {
+        FMI2_OK => "fmi2OK",
+        FMI2_WARNING => "fmi2Warning",
+        FMI2_DISCARD => "fmi2Discard",
+        FMI2_ERROR => "fmi2Error",
+        FMI2_FATAL => "fmi2Fatal",
+        FMI2_PENDING => "fmi2Pending",
+        _ => "unknown status",
+    }
+}
+
 /// `fmi2Type`.
 pub type fmi2Type = c_int;
 pub const FMI2_MODEL_EXCHANGE: fmi2Type = 0;
