@@ -432,6 +432,30 @@ fn instantiate_checks_guid_type_and_resources() {
     assert!(log
         .iter()
         .any(|m| m.text.contains("fmuResourceLocation is a null pointer")));
+    // a null instance name: NULL and a message
+    let sink = std::sync::Mutex::new(Vec::new());
+    let cb = callbacks(&sink);
+    let guid_c = CString::new(fmu.model.guid.clone()).unwrap();
+    let uri_c = CString::new(uri.clone()).unwrap();
+    let c = unsafe {
+        (fmu.api.instantiate)(
+            std::ptr::null(),
+            FMI2_CO_SIMULATION,
+            guid_c.as_ptr(),
+            uri_c.as_ptr(),
+            &cb,
+            0,
+            0,
+        )
+    };
+    assert!(c.is_null());
+    let log = sink.lock().unwrap();
+    assert!(
+        log.iter()
+            .any(|m| m.text.contains("instanceName is a null pointer")),
+        "{log:?}"
+    );
+    drop(log);
     // no callbacks at all: NULL, no crash
     let name = CString::new("x").unwrap();
     let guid = CString::new(fmu.model.guid.clone()).unwrap();

@@ -148,10 +148,14 @@ pub unsafe extern "C" fn fmi2Instantiate(
     }
     let callbacks = *functions;
     let result = catch_unwind(AssertUnwindSafe(|| {
-        let name = string(instanceName, "instanceName").unwrap_or("");
-        let log = Log::new(&callbacks, name, loggingOn != FMI2_FALSE);
-        if instanceName.is_null() || name.is_empty() {
-            return Err((log, "instanceName must be a non-empty string".to_string()));
+        let name = string(instanceName, "instanceName");
+        let log = Log::new(
+            &callbacks,
+            name.as_deref().unwrap_or(""),
+            loggingOn != FMI2_FALSE,
+        );
+        if let Err(e) = name {
+            return Err((log, e));
         }
         let guid = match string(fmuGUID, "fmuGUID") {
             Ok(g) => g,

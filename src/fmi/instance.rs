@@ -293,7 +293,8 @@ impl Instance {
         FMI2_OK
     }
 
-    /// fmi2Reset: back to the state right after fmi2Instantiate.
+    /// fmi2Reset: back to the state right after fmi2Instantiate (start values, no
+    /// simulation, time 0); the logging settings are kept.
     pub fn reset(&mut self) -> fmi2Status {
         self.values = self.model.table.start_values();
         self.sim = None;
