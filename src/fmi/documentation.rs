@@ -47,6 +47,9 @@ wake row and publishes the loads at t + h. Any h &gt; 0 is accepted; h &lt;= 0, 
 (for example a diverging free wake) returns fmi2Error with the solver's message and leaves the
 outputs of the last good step; the instance is then in the error state (fmi2Reset,
 fmi2SetFMUstate or fmi2FreeInstance).</li>
+<li>The flight state must move the aircraft forward through the air: an airspeed of zero
+or an air-relative velocity without a forward component (u_a &lt;= 0) is refused with
+fmi2Error and a message (at initialisation the instance stays correctable).</li>
 <li>Misuse (a call in the wrong state, an unknown value reference, a value of the wrong type,
 a NaN or infinite value, a null pointer, a fixed parameter set after initialization) returns
 fmi2Error with a logged message and changes nothing.</li>

@@ -434,7 +434,7 @@ const OUTPUTS: &[StaticRow] = &[
         Causality::Output,
         Some(Unit::Radian),
         Binding::Output(Output::Alpha),
-        "Angle of attack of the air relative to the aircraft, atan2(w_air, u_air)",
+        "Angle of attack atan2(w_a, u_a), with (u_a, v_a, w_a) the velocity of the aircraft relative to the air in body axes",
     ),
     (
         "beta",
@@ -442,7 +442,7 @@ const OUTPUTS: &[StaticRow] = &[
         Causality::Output,
         Some(Unit::Radian),
         Binding::Output(Output::Beta),
-        "Sideslip angle of the air relative to the aircraft, asin(v_air / airspeed)",
+        "Sideslip angle asin(v_a / airspeed), with (u_a, v_a, w_a) the velocity of the aircraft relative to the air in body axes",
     ),
     (
         "airspeed",
