@@ -617,11 +617,11 @@ fn relative_to(path: &Path, base: &Path) -> Option<PathBuf> {
 }
 
 /// Unit chord direction (leading edge to trailing edge) of a section with incidence
-/// `inc` [rad] (leading edge up) on a partition of dihedral `dihedral` [rad]: the
-/// section's chord is x rotated about the partition's spanwise axis (0, cos G, sin G),
-/// so its trailing edge moves along minus the partition normal (0, -sin G, cos G).
-fn chord_direction(inc: f64, dihedral: f64) -> Vec3 {
-    let normal = Vec3::new(0.0, -dihedral.sin(), dihedral.cos());
+/// `inc` [rad] (leading edge up) whose spanwise axis is (0, cos G, sin G): the chord is
+/// x rotated about that axis, so the trailing edge moves along minus the section
+/// normal (0, -sin G, cos G) (the geometry's Eq. 3.1-3.4 convention).
+fn chord_direction(inc: f64, axis_angle: f64) -> Vec3 {
+    let normal = Vec3::new(0.0, -axis_angle.sin(), axis_angle.cos());
     Vec3::x() * inc.cos() - normal * inc.sin()
 }
 
@@ -653,15 +653,28 @@ fn surface_to_wing(
     let symmetric = s.y_duplicate.is_some();
     let name = &s.name;
 
-    // Quarter-chord points. The chord direction of a section depends on the dihedral
-    // of the partition it belongs to, and the dihedral on the quarter-chord points:
-    // a fixed point iteration (exact after one pass without incidence).
+    // Quarter-chord points. The chord direction of a section depends on its spanwise
+    // axis: the bisector of its two partitions' span directions inside the wing, the
+    // plane y = 0 at the root of a symmetric wing, the partition's own at a free end
+    // (as the geometry builds sections). The dihedrals depend in turn on the
+    // quarter-chord points: a fixed point iteration (exact after one pass without
+    // incidence).
     let n = sections.len();
     let mut dihedral = vec![0.0; n - 1];
     let mut qc = vec![Vec3::zeros(); n];
     for _ in 0..50 {
         for (i, sec) in sections.iter().enumerate() {
-            let g = dihedral[i.min(n - 2)];
+            let g = if i == 0 {
+                if symmetric {
+                    0.0
+                } else {
+                    dihedral[0]
+                }
+            } else if i == n - 1 {
+                dihedral[n - 2]
+            } else {
+                0.5 * (dihedral[i - 1] + dihedral[i])
+            };
             qc[i] =
                 Vec3::from(sec.le) + chord_direction(sec.ainc.to_radians(), g) * (0.25 * sec.chord);
         }

@@ -15,19 +15,21 @@ pub mod error;
 pub mod geometry;
 pub mod lattice;
 
-pub mod influence;
 pub mod kernel;
+pub mod influence;
 pub mod kinematics;
 pub mod loads;
-pub mod motion;
-pub mod simulation;
 pub mod steady;
 pub mod trefftz;
 pub mod wake;
+pub mod simulation;
+pub mod motion;
 
 pub mod fmi;
 
 pub mod avl;
+pub mod derivatives;
+pub mod oscillation;
 pub mod vtk;
 
 /// 3-vector of f64 used for all geometry and velocities.

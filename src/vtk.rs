@@ -6,7 +6,8 @@
 //! back gives the written values bit for bit.
 
 use crate::error::{Error, Result};
-use crate::lattice::Lattice;
+use crate::kinematics::g_to_b;
+use crate::simulation::Simulation;
 use crate::Vec3;
 use std::collections::HashMap;
 use std::fmt::Write as _;
@@ -118,7 +119,7 @@ impl QuadMesh {
     }
 }
 
-/// The lattice as drawn: one quad per panel (`corners`, in [`Lattice::panels`] order,
+/// The lattice as drawn: one quad per panel (`corners`, in `Lattice::panels` order,
 /// e.g. deflected and moved by the simulation) with cell data `Gamma` [m^2/s] and
 /// `delta_cp` (pressure jump coefficient, Eq. 3.16-3.18).
 pub fn lattice_mesh(corners: &[[Vec3; 4]], gamma: &[f64], delta_cp: &[f64]) -> Result<QuadMesh> {
@@ -127,9 +128,31 @@ pub fn lattice_mesh(corners: &[[Vec3; 4]], gamma: &[f64], delta_cp: &[f64]) -> R
         .with_cell_data("delta_cp", delta_cp.to_vec())
 }
 
-/// The undeflected panels of a lattice, in aircraft axes.
-pub fn panel_corners(lattice: &Lattice) -> Vec<[Vec3; 4]> {
-    lattice.panels.iter().map(|p| p.corners).collect()
+/// The lattice (deflected panels, with Gamma and delta_cp) and the wake (with Gamma)
+/// of a simulation after its last solve, in earth-fixed axes oriented like the
+/// aircraft axes of a level aircraft flying north: x south (aft), y east (right),
+/// z up, i.e. T (north, east, down) with T = diag(-1, 1, -1), so that ParaView shows
+/// the aircraft upright and the wake trailing behind it along +x.
+pub fn snapshot(sim: &Simulation) -> Result<(QuadMesh, QuadMesh)> {
+    let placement = sim.placement();
+    let view = |p: &Vec3| g_to_b(&placement.to_earth(p));
+    let panels: Vec<[Vec3; 4]> = sim
+        .rings()
+        .panel_corners
+        .iter()
+        .map(|c| c.map(|p| view(&p)))
+        .collect();
+    let lattice = lattice_mesh(&panels, sim.gamma(), sim.delta_cp())?;
+    let wake = sim.wake();
+    let mut rings = Vec::with_capacity(wake.rings());
+    let mut gamma = Vec::with_capacity(wake.rings());
+    for k in 0..wake.ring_rows() {
+        for (s, g) in wake.strengths(k).iter().enumerate() {
+            rings.push(wake.ring(k, s).map(|p| g_to_b(&p)));
+            gamma.push(*g);
+        }
+    }
+    Ok((lattice, wake_mesh(&rings, &gamma)?))
 }
 
 /// The wake: one quad per vortex ring with cell data `Gamma`.
@@ -192,6 +215,12 @@ impl Series {
             self.entries.push((time, part, file));
         }
         write(&self.pvd_path(), &self.to_pvd())
+    }
+
+    /// Write the lattice and wake of `sim` (see [`snapshot`]) as step `step`.
+    pub fn write_simulation(&mut self, step: usize, sim: &Simulation) -> Result<()> {
+        let (lattice, wake) = snapshot(sim)?;
+        self.write_step(step, sim.time(), &[("lattice", &lattice), ("wake", &wake)])
     }
 
     /// The `.pvd` text.

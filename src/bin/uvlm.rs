@@ -4,10 +4,17 @@
 //!
 //! Every failure prints one line `uvlm: <cause>` on stderr and exits with status 1.
 
-use clap::{Parser, Subcommand};
-use std::path::PathBuf;
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use uvlm::derivatives::{self, State};
 use uvlm::error::{Error, Result};
+use uvlm::geometry::Aircraft;
+use uvlm::lattice::Lattice;
+use uvlm::oscillation::{self, Mode, Motion, Setup};
+use uvlm::simulation::{Inputs, Loads, Settings, Simulation};
+use uvlm::vtk;
 
 #[derive(Parser)]
 #[command(
@@ -22,6 +29,125 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Steady (quasi-steady with rates) solution: CL CD CY Cl Cm Cn and body-axis loads.
+    Steady {
+        /// Aircraft file (TOML).
+        file: PathBuf,
+        #[command(flatten)]
+        flight: Flight,
+        /// Body rates p, q, r [rad/s].
+        #[arg(long, default_value_t = 0.0)]
+        p: f64,
+        #[arg(long, default_value_t = 0.0)]
+        q: f64,
+        #[arg(long, default_value_t = 0.0)]
+        r: f64,
+        /// Air density [kg/m^3].
+        #[arg(long, default_value_t = Settings::default().rho)]
+        rho: f64,
+        /// One JSON object with the keys CL CD CY Cl Cm Cn Fx Fy Fz Mx My Mz.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Unsteady time history (impulsive start unless --steady-start) to a CSV file.
+    Unsteady {
+        file: PathBuf,
+        /// Angle of attack [deg].
+        #[arg(long, allow_negative_numbers = true)]
+        alpha: f64,
+        /// Flight speed [m/s] (default: the aircraft file's `speed`).
+        #[arg(long)]
+        speed: Option<f64>,
+        /// Time step [s].
+        #[arg(long)]
+        dt: f64,
+        /// Number of time steps.
+        #[arg(long)]
+        steps: usize,
+        /// Harmonic heave h = A sin(2 pi f t), h up [m].
+        #[arg(long, requires = "heave_frequency")]
+        heave_amplitude: Option<f64>,
+        #[arg(long, requires = "heave_amplitude")]
+        heave_frequency: Option<f64>,
+        /// Harmonic pitch about the reference point, theta = alpha + A sin(2 pi f t) [deg].
+        #[arg(long, requires = "pitch_frequency", allow_negative_numbers = true)]
+        pitch_amplitude: Option<f64>,
+        #[arg(long, requires = "pitch_amplitude")]
+        pitch_frequency: Option<f64>,
+        /// Start from the converged steady wake instead of impulsively.
+        #[arg(long)]
+        steady_start: bool,
+        #[command(flatten)]
+        solver: SolverArgs,
+        /// Output CSV: step,time,CL,CD,CY,Cl,Cm,Cn.
+        #[arg(long)]
+        csv: PathBuf,
+        /// Write ParaView files (lattice and wake per step, uvlm.pvd) into this folder.
+        #[arg(long)]
+        vtk: Option<PathBuf>,
+    },
+    /// Drive the simulation with an input time history named like the FMU inputs.
+    Run {
+        file: PathBuf,
+        /// CSV with a `time` column and any of u v w p q r phi theta psi
+        /// delta_<control> wind_n wind_e wind_d (missing columns are 0). The inputs of
+        /// a row are held from its time to the next row's time.
+        #[arg(long)]
+        inputs: PathBuf,
+        /// Output CSV with the FMU output names, full precision.
+        #[arg(long)]
+        csv: PathBuf,
+        /// Start impulsively (no wake) instead of from the converged steady wake.
+        #[arg(long)]
+        no_steady_start: bool,
+        #[command(flatten)]
+        solver: SolverArgs,
+    },
+    /// Steady stability and control derivatives by central differences.
+    Derivatives {
+        file: PathBuf,
+        #[command(flatten)]
+        flight: Flight,
+        #[arg(long, default_value_t = Settings::default().rho)]
+        rho: f64,
+        /// One JSON object keyed by the derivative names.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Unsteady derivatives from a harmonic pitch, roll or yaw oscillation.
+    Oscillation {
+        file: PathBuf,
+        #[arg(long, value_enum)]
+        mode: ModeArg,
+        /// Trim angle of attack [deg].
+        #[arg(long, allow_negative_numbers = true)]
+        alpha: f64,
+        /// Amplitude [deg].
+        #[arg(long)]
+        amplitude: f64,
+        /// Frequency [Hz].
+        #[arg(long)]
+        frequency: f64,
+        /// Flight speed [m/s] (default: the aircraft file's `speed`).
+        #[arg(long)]
+        speed: Option<f64>,
+        /// Cycles analysed after the discarded first cycle.
+        #[arg(long, default_value_t = 2)]
+        cycles: usize,
+        /// Time steps per cycle (default: V dt <= c_ref / 8, 32 to 200).
+        #[arg(long)]
+        steps_per_cycle: Option<usize>,
+        /// Wake rows kept (default: a wake of 5 spans plus 10 chords).
+        #[arg(long)]
+        max_wake_rows: Option<usize>,
+        /// Free (force-free) wake instead of the rigid wake of the linear theory.
+        #[arg(long)]
+        free_wake: bool,
+        #[arg(long, default_value_t = Settings::default().rho)]
+        rho: f64,
+        #[arg(long)]
+        json: bool,
+    },
     /// Convert an AVL geometry file into the aircraft TOML format.
     ImportAvl {
         /// The .avl file.
@@ -30,6 +156,66 @@ enum Command {
         #[arg(long)]
         output: PathBuf,
     },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ModeArg {
+    Pitch,
+    Roll,
+    Yaw,
+}
+
+/// A steady flight condition.
+#[derive(Args)]
+struct Flight {
+    /// Angle of attack [deg].
+    #[arg(long, allow_negative_numbers = true)]
+    alpha: f64,
+    /// Sideslip [deg].
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    beta: f64,
+    /// Airspeed [m/s] (default: the aircraft file's `speed`).
+    #[arg(long)]
+    speed: Option<f64>,
+}
+
+/// Unsteady solver settings (the FMU parameters).
+#[derive(Args)]
+struct SolverArgs {
+    /// Rigid wake (convected with the free stream) instead of the free wake.
+    #[arg(long)]
+    rigid_wake: bool,
+    /// Keep at most this many wake rows (0 = all; default: all for `unsteady`, the
+    /// FMU's default for `run`).
+    #[arg(long)]
+    max_wake_rows: Option<usize>,
+    /// Air density [kg/m^3].
+    #[arg(long)]
+    rho: Option<f64>,
+    /// Core factor of wing segments (Eq. 3.25).
+    #[arg(long)]
+    k_wing: Option<f64>,
+    /// Core factor of wake segments (Eq. 3.25).
+    #[arg(long)]
+    k_wake: Option<f64>,
+    /// K of Eq. 3.7: trailing-edge ring length K V dt.
+    #[arg(long)]
+    te_factor: Option<f64>,
+}
+
+impl SolverArgs {
+    fn settings(&self, steady_start: bool, default_rows: usize) -> Settings {
+        let d = Settings::default();
+        Settings {
+            free_wake: !self.rigid_wake,
+            k_wing: self.k_wing.unwrap_or(d.k_wing),
+            k_wake: self.k_wake.unwrap_or(d.k_wake),
+            te_factor: self.te_factor.unwrap_or(d.te_factor),
+            rho: self.rho.unwrap_or(d.rho),
+            max_wake_rows: self.max_wake_rows.unwrap_or(default_rows),
+            steady_start,
+        }
+    }
 }
 
 fn main() -> ExitCode {
@@ -44,12 +230,431 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
+        Command::Steady {
+            file,
+            flight,
+            p,
+            q,
+            r,
+            rho,
+            json,
+        } => steady(&file, &flight, [p, q, r], rho, json),
+        Command::Unsteady {
+            file,
+            alpha,
+            speed,
+            dt,
+            steps,
+            heave_amplitude,
+            heave_frequency,
+            pitch_amplitude,
+            pitch_frequency,
+            steady_start,
+            solver,
+            csv,
+            vtk,
+        } => {
+            let (aircraft, lattice) = load(&file)?;
+            let speed = speed.unwrap_or(aircraft.speed());
+            let motion = Motion {
+                alpha: alpha.to_radians(),
+                speed,
+                mode: Mode::Pitch,
+                amplitude: pitch_amplitude.unwrap_or(0.0).to_radians(),
+                omega: 2.0 * std::f64::consts::PI * pitch_frequency.unwrap_or(0.0),
+                heave_amplitude: heave_amplitude.unwrap_or(0.0),
+                heave_omega: 2.0 * std::f64::consts::PI * heave_frequency.unwrap_or(0.0),
+            };
+            let settings = solver.settings(steady_start, 0);
+            unsteady(lattice, settings, &motion, dt, steps, &csv, vtk.as_deref())
+        }
+        Command::Run {
+            file,
+            inputs,
+            csv,
+            no_steady_start,
+            solver,
+        } => {
+            let (_, lattice) = load(&file)?;
+            let settings = solver.settings(!no_steady_start, Settings::default().max_wake_rows);
+            run_history(lattice, settings, &inputs, &csv)
+        }
+        Command::Derivatives {
+            file,
+            flight,
+            rho,
+            json,
+        } => {
+            let (aircraft, lattice) = load(&file)?;
+            let state = state(&aircraft, &lattice, &flight, [0.0; 3])?;
+            let d = derivatives::steady(&lattice, &state, rho)?;
+            print_values(&d.values, json)
+        }
+        Command::Oscillation {
+            file,
+            mode,
+            alpha,
+            amplitude,
+            frequency,
+            speed,
+            cycles,
+            steps_per_cycle,
+            max_wake_rows,
+            free_wake,
+            rho,
+            json,
+        } => {
+            let (aircraft, lattice) = load(&file)?;
+            let speed = speed.unwrap_or(aircraft.speed());
+            let setup = Setup {
+                mode: match mode {
+                    ModeArg::Pitch => Mode::Pitch,
+                    ModeArg::Roll => Mode::Roll,
+                    ModeArg::Yaw => Mode::Yaw,
+                },
+                alpha: alpha.to_radians(),
+                amplitude: amplitude.to_radians(),
+                frequency,
+                speed,
+                cycles,
+                steps_per_cycle: steps_per_cycle.unwrap_or_else(|| {
+                    Setup::default_steps_per_cycle(frequency, speed, lattice.reference.chord)
+                }),
+            };
+            let settings = Settings {
+                free_wake,
+                rho,
+                max_wake_rows: max_wake_rows.unwrap_or_else(|| {
+                    Setup::default_wake_rows(&lattice, speed, setup.dt())
+                }),
+                steady_start: true,
+                ..Settings::default()
+            };
+            let result = oscillation::run(&lattice, &settings, &setup)?;
+            print_oscillation(&result, json)
+        }
         Command::ImportAvl { file, output } => import_avl(&file, &output),
     }
 }
 
-fn import_avl(file: &std::path::Path, output: &std::path::Path) -> Result<()> {
-    let out_dir = output.parent().unwrap_or(std::path::Path::new(""));
+fn load(file: &Path) -> Result<(Aircraft, Lattice)> {
+    let aircraft = Aircraft::from_file(file)?;
+    let lattice = aircraft.lattice()?;
+    Ok((aircraft, lattice))
+}
+
+fn state(aircraft: &Aircraft, lattice: &Lattice, f: &Flight, rates: [f64; 3]) -> Result<State> {
+    let speed = f.speed.unwrap_or(aircraft.speed());
+    if !(speed.is_finite() && speed > 0.0) {
+        return Err(Error::Value(format!(
+            "--speed must be positive, got {speed}"
+        )));
+    }
+    let mut s = State::new(lattice, f.alpha.to_radians(), f.beta.to_radians(), speed);
+    s.rates = rates;
+    Ok(s)
+}
+
+fn steady(file: &Path, flight: &Flight, rates: [f64; 3], rho: f64, json: bool) -> Result<()> {
+    let (aircraft, lattice) = load(file)?;
+    let s = state(&aircraft, &lattice, flight, rates)?;
+    let sol = uvlm::steady::solve(&lattice, &s.inputs(), rho)?;
+    let l = &sol.loads;
+    let values: Vec<(String, f64)> = [
+        ("CL", l.cl),
+        ("CD", l.cd),
+        ("CY", l.cy),
+        ("Cl", l.cl_roll),
+        ("Cm", l.cm),
+        ("Cn", l.cn),
+        ("Fx", l.force[0]),
+        ("Fy", l.force[1]),
+        ("Fz", l.force[2]),
+        ("Mx", l.moment[0]),
+        ("My", l.moment[1]),
+        ("Mz", l.moment[2]),
+    ]
+    .into_iter()
+    .map(|(n, v)| (n.to_string(), v))
+    .collect();
+    print_values(&values, json)
+}
+
+/// `name value` lines, or one JSON object (full precision either way).
+fn print_values(values: &[(String, f64)], json: bool) -> Result<()> {
+    let text = if json {
+        let map: serde_json::Map<String, serde_json::Value> = values
+            .iter()
+            .map(|(n, v)| (n.clone(), serde_json::json!(v)))
+            .collect();
+        serde_json::Value::Object(map).to_string()
+    } else {
+        values
+            .iter()
+            .map(|(n, v)| format!("{n:<18} {v:>24e}"))
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    println!("{text}");
+    Ok(())
+}
+
+fn print_oscillation(r: &oscillation::UnsteadyDerivatives, json: bool) -> Result<()> {
+    let length = if r.mode == Mode::Pitch { "c" } else { "b" };
+    if json {
+        let mut map = serde_json::Map::new();
+        map.insert("mode".into(), r.mode.name().into());
+        map.insert("k".into(), serde_json::json!(r.k));
+        map.insert("k_per_V".into(), serde_json::json!(2.0 * r.k));
+        for (n, v) in r.in_phase.iter().chain(&r.rate) {
+            map.insert(n.clone(), serde_json::json!(v));
+        }
+        let per_v: serde_json::Map<String, serde_json::Value> = r
+            .rate_per_v()
+            .into_iter()
+            .map(|(n, v)| (n, serde_json::json!(v)))
+            .collect();
+        map.insert("per_V".into(), per_v.into());
+        println!("{}", serde_json::Value::Object(map));
+    } else {
+        println!(
+            "{} oscillation, k = w {length}/2V = {:.6} (k = w {length}/V = {:.6})",
+            r.mode.name(),
+            r.k,
+            2.0 * r.k
+        );
+        for (n, v) in &r.in_phase {
+            println!("{n:<24} {v:>14.6}");
+        }
+        println!("rate derivatives per (rate {length}/2V), thesis / NASA convention:");
+        for (n, v) in &r.rate {
+            println!("{n:<24} {v:>14.6}");
+        }
+        println!("rate derivatives per (rate {length}/V), DLR-F12 convention (appendix B):");
+        for (n, v) in r.rate_per_v() {
+            println!("{n:<24} {v:>14.6}");
+        }
+    }
+    Ok(())
+}
+
+fn create(path: &Path) -> Result<std::io::BufWriter<std::fs::File>> {
+    std::fs::File::create(path)
+        .map(std::io::BufWriter::new)
+        .map_err(|e| Error::Other(format!("cannot write {}: {e}", path.display())))
+}
+
+fn io_error(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
+    move |e| Error::Other(format!("cannot write {}: {e}", path.display()))
+}
+
+/// A progress bar on a terminal (stderr), nothing otherwise.
+fn progress(steps: usize) -> Option<indicatif::ProgressBar> {
+    std::io::stderr().is_terminal().then(|| {
+        let bar = indicatif::ProgressBar::new(steps as u64);
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:40}] {pos}/{len} steps, eta {eta}",
+        ) {
+            bar.set_style(style);
+        }
+        bar
+    })
+}
+
+fn unsteady(
+    lattice: Lattice,
+    settings: Settings,
+    motion: &Motion,
+    dt: f64,
+    steps: usize,
+    csv: &Path,
+    vtk_dir: Option<&Path>,
+) -> Result<()> {
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(Error::Value(format!("--dt must be positive, got {dt}")));
+    }
+    let nc = lattice.controls.len();
+    let mut sim = Simulation::new(lattice, settings)?;
+    let mut out = create(csv)?;
+    let err = io_error(csv);
+    writeln!(out, "step,time,CL,CD,CY,Cl,Cm,Cn").map_err(&err)?;
+    let row = |out: &mut dyn Write, step: usize, t: f64, l: &Loads| {
+        writeln!(
+            out,
+            "{step},{t:e},{:e},{:e},{:e},{:e},{:e},{:e}",
+            l.cl, l.cd, l.cy, l.cl_roll, l.cm, l.cn
+        )
+    };
+    sim.set_inputs(&motion.inputs_at(0.0, nc))?;
+    let loads = sim.initialize()?;
+    row(&mut out, 0, 0.0, &loads).map_err(&err)?;
+    let mut series = vtk_dir.map(|d| vtk::Series::new(d, "uvlm")).transpose()?;
+    if let Some(s) = &mut series {
+        s.write_simulation(0, &sim)?;
+    }
+    let bar = progress(steps);
+    for step in 1..=steps {
+        let t = step as f64 * dt;
+        // The motion's state at the end of the step, where the loads are evaluated.
+        sim.set_inputs(&motion.inputs_at(t, nc))?;
+        let loads = sim.step(dt)?;
+        row(&mut out, step, t, &loads).map_err(&err)?;
+        if let Some(s) = &mut series {
+            s.write_simulation(step, &sim)?;
+        }
+        if let Some(b) = &bar {
+            b.inc(1);
+        }
+    }
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    out.flush().map_err(&err)
+}
+
+/// Input columns of `run`, named like the FMU inputs.
+const INPUT_COLUMNS: [&str; 12] = [
+    "u", "v", "w", "p", "q", "r", "phi", "theta", "psi", "wind_n", "wind_e", "wind_d",
+];
+
+/// Output columns of `run`, named like the FMU outputs.
+const OUTPUT_COLUMNS: &str =
+    "time,Fx,Fy,Fz,Mx,My,Mz,CL,CD,CY,Cl,Cm,Cn,alpha,beta,airspeed,wake_panels";
+
+/// Rows of (time, inputs) of an input history.
+fn read_inputs(path: &Path, lattice: &Lattice) -> Result<Vec<(f64, Inputs)>> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Error::Input(format!("cannot read {}: {e}", path.display())))?;
+    let label = path.display();
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let (_, header) = lines
+        .next()
+        .ok_or_else(|| Error::Input(format!("{label}: empty input file")))?;
+    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    // Where each column goes: 0..12 the INPUT_COLUMNS, 12 + k control k, None = time.
+    let mut slots = Vec::new();
+    let mut time_col = None;
+    for (i, name) in names.iter().enumerate() {
+        if names[..i].contains(name) {
+            return Err(Error::Input(format!("{label}: column \"{name}\" appears twice")));
+        }
+        if *name == "time" {
+            time_col = Some(i);
+            slots.push(None);
+        } else if let Some(k) = INPUT_COLUMNS.iter().position(|c| c == name) {
+            slots.push(Some(k));
+        } else if let Some(k) = name
+            .strip_prefix("delta_")
+            .and_then(|c| lattice.controls.iter().position(|x| x.name == c))
+        {
+            slots.push(Some(INPUT_COLUMNS.len() + k));
+        } else {
+            let controls: Vec<String> =
+                lattice.controls.iter().map(|c| format!("delta_{}", c.name)).collect();
+            return Err(Error::Input(format!(
+                "{label}: unknown column \"{name}\" (inputs are time, {}{}{})",
+                INPUT_COLUMNS.join(", "),
+                if controls.is_empty() { "" } else { ", " },
+                controls.join(", ")
+            )));
+        }
+    }
+    if time_col.is_none() {
+        return Err(Error::Input(format!("{label}: no \"time\" column")));
+    }
+    let nc = lattice.controls.len();
+    let mut rows: Vec<(f64, Inputs)> = Vec::new();
+    for (n, line) in lines {
+        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        if fields.len() != names.len() {
+            return Err(Error::Input(format!(
+                "{label}, line {}: {} fields for {} columns",
+                n + 1,
+                fields.len(),
+                names.len()
+            )));
+        }
+        let mut values = vec![0.0; INPUT_COLUMNS.len() + nc];
+        let mut time = 0.0;
+        for (i, f) in fields.iter().enumerate() {
+            let v: f64 = f.parse().ok().filter(|v: &f64| v.is_finite()).ok_or_else(|| {
+                Error::Input(format!(
+                    "{label}, line {}: \"{f}\" in column \"{}\" is not a finite number",
+                    n + 1,
+                    names[i]
+                ))
+            })?;
+            match slots[i] {
+                None => time = v,
+                Some(k) => values[k] = v,
+            }
+        }
+        if let Some((last, _)) = rows.last() {
+            if time <= *last {
+                return Err(Error::Input(format!(
+                    "{label}, line {}: time {time} does not increase (previous {last})",
+                    n + 1
+                )));
+            }
+        }
+        rows.push((
+            time,
+            Inputs {
+                velocity: [values[0], values[1], values[2]],
+                rates: [values[3], values[4], values[5]],
+                attitude: [values[6], values[7], values[8]],
+                wind_ned: [values[9], values[10], values[11]],
+                deflections: values[INPUT_COLUMNS.len()..].to_vec(),
+            },
+        ));
+    }
+    if rows.is_empty() {
+        return Err(Error::Input(format!("{label}: no data rows")));
+    }
+    Ok(rows)
+}
+
+fn run_history(lattice: Lattice, settings: Settings, inputs: &Path, csv: &Path) -> Result<()> {
+    let rows = read_inputs(inputs, &lattice)?;
+    let mut sim = Simulation::new(lattice, settings)?;
+    let mut out = create(csv)?;
+    let err = io_error(csv);
+    writeln!(out, "{OUTPUT_COLUMNS}").map_err(&err)?;
+    // `{:e}` is Rust's shortest representation that reads back to the same f64.
+    let row = |out: &mut dyn Write, t: f64, l: &Loads, wake: usize| {
+        let mut s = format!("{t:e}");
+        for v in l.force.iter().chain(&l.moment).chain(&[
+            l.cl, l.cd, l.cy, l.cl_roll, l.cm, l.cn, l.alpha, l.beta, l.airspeed,
+        ]) {
+            s.push_str(&format!(",{v:e}"));
+        }
+        writeln!(out, "{s},{wake}")
+    };
+    sim.set_inputs(&rows[0].1)?;
+    let loads = sim.initialize()?;
+    row(&mut out, rows[0].0, &loads, sim.wake_panels()).map_err(&err)?;
+    let bar = progress(rows.len() - 1);
+    for w in rows.windows(2) {
+        // Zero-order hold: a row's inputs act until the next row's time (as a
+        // co-simulation master sets inputs before each doStep).
+        sim.set_inputs(&w[0].1)?;
+        let loads = sim.step(w[1].0 - w[0].0)?;
+        row(&mut out, w[1].0, &loads, sim.wake_panels()).map_err(&err)?;
+        if let Some(b) = &bar {
+            b.inc(1);
+        }
+    }
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    out.flush().map_err(&err)
+}
+
+fn import_avl(file: &Path, output: &Path) -> Result<()> {
+    let out_dir = output.parent().unwrap_or(Path::new(""));
     let conversion = uvlm::avl::convert_file(file, out_dir)?;
     for w in &conversion.warnings {
         eprintln!("uvlm: warning: {w}");
