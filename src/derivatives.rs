@@ -116,10 +116,10 @@ impl Derivatives {
 /// for alpha and q, the lateral ones for beta, p, r, all six for controls.
 fn reported(v: Variable) -> &'static [usize] {
     match v {
-        Variable::Alpha => &[0, 1, 4],         // CL CD Cm
-        Variable::Beta => &[2, 3, 5],          // CY Cl Cn
-        Variable::Rate(1) => &[0, 4],          // CL Cm
-        Variable::Rate(_) => &[2, 3, 5],       // CY Cl Cn
+        Variable::Alpha => &[0, 1, 4],   // CL CD Cm
+        Variable::Beta => &[2, 3, 5],    // CY Cl Cn
+        Variable::Rate(1) => &[0, 4],    // CL Cm
+        Variable::Rate(_) => &[2, 3, 5], // CY Cl Cn
         Variable::Control(_) => &[0, 1, 2, 3, 4, 5],
     }
 }

@@ -2,19 +2,15 @@
 //! from them (thesis 3.3.4, Eq. 3.21-3.22, split.m of appendix A; conventions of
 //! appendix B).
 //!
-//! Motion: the aircraft flies along a straight horizontal path at speed V (north),
-//! trimmed at angle of attack alpha0, and rotates harmonically about one of its body
-//! axes through the reference point, `angle(t) = A sin(w t)`, optionally heaving
-//! `h(t) = H sin(w_h t)` (h up). Its earth-to-body rotation is
-//! `C(t) = R_axis(angle(t)) R_y(alpha0)`, so the body rates are exactly
-//! `angle'(t)` about that axis and the body velocity is `C(t) (V, 0, -h'(t))`.
-//!
-//! What the three rotations do to the flow (small amplitude):
-//! - pitch (body y): alpha = alpha0 + A sin wt, q = A w cos wt (alphadot = q);
-//! - roll (body x): p = A w cos wt, beta = A sin(alpha0) sin wt;
-//! - yaw (body z): r = A w cos wt, beta = -A cos(alpha0) sin wt (sign convention:
-//!   a yaw to the right, nose right, on a straight path puts the wind on the left
-//!   side, beta = -psi).
+//! Motion ([`crate::motion`]): the aircraft flies along a straight horizontal path
+//! at speed V, trimmed at angle of attack alpha0, and oscillates harmonically about
+//! its reference point, `angle(t) = A sin(w t)`, in theta (pitch), phi (roll) or psi
+//! (yaw). What that does to the flow (small amplitude):
+//! - pitch: alpha = alpha0 + A sin wt, q = A w cos wt (alphadot = q);
+//! - roll (about the body x axis): p = A w cos wt, beta = A sin(alpha0) sin wt;
+//! - yaw (about the vertical): r = A w cos(alpha0) cos wt, p = -A w sin(alpha0) cos wt,
+//!   and beta = -psi = -A sin wt (sign convention: the nose swinging right on a
+//!   straight path puts the wind on the left, beta = -psi).
 //!
 //! Splitting (Eq. 3.21-3.22): over whole cycles a coefficient is projected on sin wt
 //! (in phase with the angle) and cos wt (in phase with the rate). The in-phase part
@@ -28,8 +24,8 @@
 use crate::derivatives::{coefficients, COEFFICIENTS};
 use crate::error::{Error, Result};
 use crate::lattice::Lattice;
-use crate::simulation::{Inputs, Settings, Simulation};
-use nalgebra::Matrix3;
+use crate::motion::{self, Harmonic, Motion};
+use crate::simulation::{Settings, Simulation};
 use std::f64::consts::PI;
 
 /// Body axis of a rotational oscillation.
@@ -46,61 +42,6 @@ impl Mode {
             Mode::Pitch => "pitch",
             Mode::Roll => "roll",
             Mode::Yaw => "yaw",
-        }
-    }
-}
-
-/// A prescribed motion: straight flight with a harmonic rotation and/or heave.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Motion {
-    /// Trim angle of attack [rad].
-    pub alpha: f64,
-    /// Flight speed [m/s].
-    pub speed: f64,
-    pub mode: Mode,
-    /// Rotation amplitude [rad] and circular frequency [rad/s].
-    pub amplitude: f64,
-    pub omega: f64,
-    /// Heave amplitude [m] (h up) and circular frequency [rad/s].
-    pub heave_amplitude: f64,
-    pub heave_omega: f64,
-}
-
-/// Earth-to-body rotation of a rotation by `a` about body axis `mode` (DCM).
-fn axis_rotation(mode: Mode, a: f64) -> Matrix3<f64> {
-    let (s, c) = a.sin_cos();
-    match mode {
-        Mode::Roll => Matrix3::new(1.0, 0.0, 0.0, 0.0, c, s, 0.0, -s, c),
-        Mode::Pitch => Matrix3::new(c, 0.0, -s, 0.0, 1.0, 0.0, s, 0.0, c),
-        Mode::Yaw => Matrix3::new(c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0),
-    }
-}
-
-impl Motion {
-    /// Inputs at time `t` (controls neutral).
-    pub fn inputs_at(&self, t: f64, n_controls: usize) -> Inputs {
-        let angle = self.amplitude * (self.omega * t).sin();
-        let rate = self.amplitude * self.omega * (self.omega * t).cos();
-        let hdot = self.heave_amplitude * self.heave_omega * (self.heave_omega * t).cos();
-        let c = axis_rotation(self.mode, angle) * axis_rotation(Mode::Pitch, self.alpha);
-        let v = c * nalgebra::Vector3::new(self.speed, 0.0, -hdot);
-        let axis = match self.mode {
-            Mode::Roll => 0,
-            Mode::Pitch => 1,
-            Mode::Yaw => 2,
-        };
-        let mut rates = [0.0; 3];
-        rates[axis] = rate;
-        // 3-2-1 Euler angles of C = R_x(phi) R_y(theta) R_z(psi).
-        let theta = (-c[(0, 2)]).clamp(-1.0, 1.0).asin();
-        let phi = c[(1, 2)].atan2(c[(2, 2)]);
-        let psi = c[(0, 1)].atan2(c[(0, 0)]);
-        Inputs {
-            velocity: [v.x, v.y, v.z],
-            rates,
-            attitude: [phi, theta, psi],
-            deflections: vec![0.0; n_controls],
-            wind_ned: [0.0; 3],
         }
     }
 }
@@ -200,7 +141,10 @@ pub struct UnsteadyDerivatives {
 impl UnsteadyDerivatives {
     /// The rate derivatives per (rate l / V), the convention of appendix B (Eq. B.2).
     pub fn rate_per_v(&self) -> Vec<(String, f64)> {
-        self.rate.iter().map(|(n, v)| (n.clone(), 0.5 * v)).collect()
+        self.rate
+            .iter()
+            .map(|(n, v)| (n.clone(), 0.5 * v))
+            .collect()
     }
 }
 
@@ -213,7 +157,9 @@ pub fn run(lattice: &Lattice, settings: &Settings, setup: &Setup) -> Result<Unst
         ("speed", setup.speed),
     ] {
         if !(v.is_finite() && v > 0.0) {
-            return Err(Error::Value(format!("the {name} must be positive, got {v}")));
+            return Err(Error::Value(format!(
+                "the {name} must be positive, got {v}"
+            )));
         }
     }
     if setup.cycles == 0 || setup.steps_per_cycle < 8 {
@@ -222,33 +168,25 @@ pub fn run(lattice: &Lattice, settings: &Settings, setup: &Setup) -> Result<Unst
         ));
     }
     let omega = 2.0 * PI * setup.frequency;
-    let motion = Motion {
-        alpha: setup.alpha,
-        speed: setup.speed,
-        mode: setup.mode,
+    let h = Some(Harmonic {
         amplitude: setup.amplitude,
-        omega,
-        heave_amplitude: 0.0,
-        heave_omega: 0.0,
+        frequency: setup.frequency,
+    });
+    let motion = Motion {
+        speed: setup.speed,
+        alpha: setup.alpha,
+        pitch: h.filter(|_| setup.mode == Mode::Pitch),
+        roll: h.filter(|_| setup.mode == Mode::Roll),
+        yaw: h.filter(|_| setup.mode == Mode::Yaw),
+        ..Motion::default()
     };
     let n = setup.steps_per_cycle;
-    let dt = setup.dt();
-    let nc = lattice.controls.len();
     let mut sim = Simulation::new(lattice.clone(), settings.clone())?;
-    sim.set_inputs(&motion.inputs_at(0.0, nc))?;
-    sim.initialize()?;
-    let mut times = Vec::new();
-    let mut values: Vec<[f64; 6]> = Vec::new();
-    for step in 1..=(1 + setup.cycles) * n {
-        // The inputs held over a step are those at its end, where its loads are.
-        let t = step as f64 * dt;
-        sim.set_inputs(&motion.inputs_at(t, nc))?;
-        let loads = sim.step(dt)?;
-        if step > n {
-            times.push(t);
-            values.push(coefficients(&loads));
-        }
-    }
+    // The first cycle is discarded (start-up transient of the wake).
+    let samples = motion::run(&mut sim, &motion, setup.dt(), (1 + setup.cycles) * n)?;
+    let analysed = &samples[n + 1..];
+    let times: Vec<f64> = analysed.iter().map(|s| s.time).collect();
+    let values: Vec<[f64; 6]> = analysed.iter().map(|s| coefficients(&s.loads)).collect();
     let reference = &lattice.reference;
     let length = match setup.mode {
         Mode::Pitch => reference.chord,
@@ -262,7 +200,7 @@ pub fn run(lattice: &Lattice, settings: &Settings, setup: &Setup) -> Result<Unst
         })
         .collect();
     let a = setup.amplitude;
-    let (cos_a, sin_a) = (setup.alpha.cos(), setup.alpha.sin());
+    let sin_a = setup.alpha.sin();
     let mut in_phase = Vec::new();
     let mut rate = Vec::new();
     let name = |c: usize| COEFFICIENTS[c];
@@ -289,12 +227,10 @@ pub fn run(lattice: &Lattice, settings: &Settings, setup: &Setup) -> Result<Unst
             }
         }
         Mode::Yaw => {
-            // beta = -A cos(alpha0) sin wt.
+            // beta = -A sin wt; the rate part is (C_r cos alpha0 - C_p sin alpha0)
+            // - C_betadot, i.e. C_r - C_betadot at alpha0 = 0.
             for c in [2, 3, 5] {
-                in_phase.push((
-                    format!("{}_beta", name(c)),
-                    -splits[c].in_phase / (a * cos_a),
-                ));
+                in_phase.push((format!("{}_beta", name(c)), -splits[c].in_phase / a));
                 rate.push((
                     format!("{0}_r-{0}_betadot", name(c)),
                     splits[c].quadrature / (a * k),
@@ -318,7 +254,6 @@ pub fn run(lattice: &Lattice, settings: &Settings, setup: &Setup) -> Result<Unst
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kinematics::body_to_earth;
 
     #[test]
     fn split_recovers_a_harmonic_exactly() {
@@ -334,30 +269,5 @@ mod tests {
         assert!((s.mean - 0.3).abs() < 1e-13);
         assert!((s.in_phase - 1.5).abs() < 1e-13);
         assert!((s.quadrature + 0.25).abs() < 1e-13);
-    }
-
-    /// The Euler angles reproduce the prescribed rotation, and the earth velocity is
-    /// the straight path (V, 0, -hdot) whatever the attitude.
-    #[test]
-    fn motion_is_a_straight_path_with_body_axis_rotation() {
-        for mode in [Mode::Pitch, Mode::Roll, Mode::Yaw] {
-            let m = Motion {
-                alpha: 0.1,
-                speed: 30.0,
-                mode,
-                amplitude: 0.2,
-                omega: 5.0,
-                heave_amplitude: 0.05,
-                heave_omega: 3.0,
-            };
-            let t = 0.37;
-            let inp = m.inputs_at(t, 0);
-            let a_v = body_to_earth(&inp.attitude);
-            let c = axis_rotation(mode, 0.2 * (5.0 * t).sin()) * axis_rotation(Mode::Pitch, 0.1);
-            assert!((a_v.transpose() - c).norm() < 1e-14, "{mode:?}");
-            let ve = a_v * nalgebra::Vector3::from(inp.velocity);
-            let hdot = 0.05 * 3.0 * (3.0 * t).cos();
-            assert!((ve - nalgebra::Vector3::new(30.0, 0.0, -hdot)).norm() < 1e-12);
-        }
     }
 }

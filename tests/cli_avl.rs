@@ -96,7 +96,10 @@ fn plane_sections_match_point_by_point() {
             "wing {wing} at {le:?}: incidence {angle}, AVL {inc}"
         );
         if inc != 0.0 {
-            assert!(c.z * inc < 0.0, "positive incidence puts the trailing edge down");
+            assert!(
+                c.z * inc < 0.0,
+                "positive incidence puts the trailing edge down"
+            );
         }
     }
 
@@ -110,7 +113,11 @@ fn plane_sections_match_point_by_point() {
         lattice
             .panels
             .iter()
-            .filter(|p| p.hinge.as_ref().is_some_and(|h| h.control == k && h.gain == gain))
+            .filter(|p| {
+                p.hinge
+                    .as_ref()
+                    .is_some_and(|h| h.control == k && h.gain == gain)
+            })
             .count()
     };
     // flap: 6 spanwise x 2 chordwise (0.25 of 8) per half, symmetric
@@ -145,7 +152,10 @@ fn body_is_one_line_error_with_nonzero_exit() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     let errors: Vec<&str> = stderr.lines().filter(|l| !l.contains("warning")).collect();
     assert_eq!(errors.len(), 1, "{stderr}");
-    assert!(errors[0].contains("BODY") && errors[0].contains("line 83"), "{stderr}");
+    assert!(
+        errors[0].contains("BODY") && errors[0].contains("line 83"),
+        "{stderr}"
+    );
     assert!(!toml.exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }

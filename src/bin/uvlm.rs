@@ -12,7 +12,8 @@ use uvlm::derivatives::{self, State};
 use uvlm::error::{Error, Result};
 use uvlm::geometry::Aircraft;
 use uvlm::lattice::Lattice;
-use uvlm::oscillation::{self, Mode, Motion, Setup};
+use uvlm::motion::{Harmonic, Motion};
+use uvlm::oscillation::{self, Mode, Setup};
 use uvlm::simulation::{Inputs, Loads, Settings, Simulation};
 use uvlm::vtk;
 
@@ -256,14 +257,20 @@ fn run(cli: Cli) -> Result<()> {
         } => {
             let (aircraft, lattice) = load(&file)?;
             let speed = speed.unwrap_or(aircraft.speed());
+            let harmonic = |amplitude: Option<f64>, frequency: Option<f64>| {
+                amplitude
+                    .zip(frequency)
+                    .map(|(amplitude, frequency)| Harmonic {
+                        amplitude,
+                        frequency,
+                    })
+            };
             let motion = Motion {
-                alpha: alpha.to_radians(),
                 speed,
-                mode: Mode::Pitch,
-                amplitude: pitch_amplitude.unwrap_or(0.0).to_radians(),
-                omega: 2.0 * std::f64::consts::PI * pitch_frequency.unwrap_or(0.0),
-                heave_amplitude: heave_amplitude.unwrap_or(0.0),
-                heave_omega: 2.0 * std::f64::consts::PI * heave_frequency.unwrap_or(0.0),
+                alpha: alpha.to_radians(),
+                heave: harmonic(heave_amplitude, heave_frequency),
+                pitch: harmonic(pitch_amplitude.map(f64::to_radians), pitch_frequency),
+                ..Motion::default()
             };
             let settings = solver.settings(steady_start, 0);
             unsteady(lattice, settings, &motion, dt, steps, &csv, vtk.as_deref())
@@ -324,9 +331,8 @@ fn run(cli: Cli) -> Result<()> {
             let settings = Settings {
                 free_wake,
                 rho,
-                max_wake_rows: max_wake_rows.unwrap_or_else(|| {
-                    Setup::default_wake_rows(&lattice, speed, setup.dt())
-                }),
+                max_wake_rows: max_wake_rows
+                    .unwrap_or_else(|| Setup::default_wake_rows(&lattice, speed, setup.dt())),
                 steady_start: true,
                 ..Settings::default()
             };
@@ -485,7 +491,7 @@ fn unsteady(
             l.cl, l.cd, l.cy, l.cl_roll, l.cm, l.cn
         )
     };
-    sim.set_inputs(&motion.inputs_at(0.0, nc))?;
+    sim.set_inputs(&motion.inputs(0.0, nc)?)?;
     let loads = sim.initialize()?;
     row(&mut out, 0, 0.0, &loads).map_err(&err)?;
     let mut series = vtk_dir.map(|d| vtk::Series::new(d, "uvlm")).transpose()?;
@@ -495,8 +501,9 @@ fn unsteady(
     let bar = progress(steps);
     for step in 1..=steps {
         let t = step as f64 * dt;
-        // The motion's state at the end of the step, where the loads are evaluated.
-        sim.set_inputs(&motion.inputs_at(t, nc))?;
+        // The motion's state at the end of the step, where it is solved (as
+        // `motion::run` does; this loop also writes the CSV and ParaView files).
+        sim.set_inputs(&motion.inputs(t, nc)?)?;
         let loads = sim.step(dt)?;
         row(&mut out, step, t, &loads).map_err(&err)?;
         if let Some(s) = &mut series {
@@ -539,7 +546,9 @@ fn read_inputs(path: &Path, lattice: &Lattice) -> Result<Vec<(f64, Inputs)>> {
     let mut time_col = None;
     for (i, name) in names.iter().enumerate() {
         if names[..i].contains(name) {
-            return Err(Error::Input(format!("{label}: column \"{name}\" appears twice")));
+            return Err(Error::Input(format!(
+                "{label}: column \"{name}\" appears twice"
+            )));
         }
         if *name == "time" {
             time_col = Some(i);
@@ -552,8 +561,11 @@ fn read_inputs(path: &Path, lattice: &Lattice) -> Result<Vec<(f64, Inputs)>> {
         {
             slots.push(Some(INPUT_COLUMNS.len() + k));
         } else {
-            let controls: Vec<String> =
-                lattice.controls.iter().map(|c| format!("delta_{}", c.name)).collect();
+            let controls: Vec<String> = lattice
+                .controls
+                .iter()
+                .map(|c| format!("delta_{}", c.name))
+                .collect();
             return Err(Error::Input(format!(
                 "{label}: unknown column \"{name}\" (inputs are time, {}{}{})",
                 INPUT_COLUMNS.join(", "),
@@ -580,13 +592,17 @@ fn read_inputs(path: &Path, lattice: &Lattice) -> Result<Vec<(f64, Inputs)>> {
         let mut values = vec![0.0; INPUT_COLUMNS.len() + nc];
         let mut time = 0.0;
         for (i, f) in fields.iter().enumerate() {
-            let v: f64 = f.parse().ok().filter(|v: &f64| v.is_finite()).ok_or_else(|| {
-                Error::Input(format!(
-                    "{label}, line {}: \"{f}\" in column \"{}\" is not a finite number",
-                    n + 1,
-                    names[i]
-                ))
-            })?;
+            let v: f64 = f
+                .parse()
+                .ok()
+                .filter(|v: &f64| v.is_finite())
+                .ok_or_else(|| {
+                    Error::Input(format!(
+                        "{label}, line {}: \"{f}\" in column \"{}\" is not a finite number",
+                        n + 1,
+                        names[i]
+                    ))
+                })?;
             match slots[i] {
                 None => time = v,
                 Some(k) => values[k] = v,
