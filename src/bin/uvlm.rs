@@ -43,6 +43,9 @@ enum Command {
         q: f64,
         #[arg(long, default_value_t = 0.0)]
         r: f64,
+        /// Control deflection NAME=DEG (repeatable), e.g. --delta elevator=-2.
+        #[arg(long, value_name = "NAME=DEG", allow_negative_numbers = true)]
+        delta: Vec<String>,
         /// Air density [kg/m^3].
         #[arg(long, default_value_t = Settings::default().rho)]
         rho: f64,
@@ -237,9 +240,10 @@ fn run(cli: Cli) -> Result<()> {
             p,
             q,
             r,
+            delta,
             rho,
             json,
-        } => steady(&file, &flight, [p, q, r], rho, json),
+        } => steady(&file, &flight, [p, q, r], &delta, rho, json),
         Command::Unsteady {
             file,
             alpha,
@@ -361,9 +365,33 @@ fn state(aircraft: &Aircraft, lattice: &Lattice, f: &Flight, rates: [f64; 3]) ->
     Ok(s)
 }
 
-fn steady(file: &Path, flight: &Flight, rates: [f64; 3], rho: f64, json: bool) -> Result<()> {
+fn steady(
+    file: &Path,
+    flight: &Flight,
+    rates: [f64; 3],
+    deltas: &[String],
+    rho: f64,
+    json: bool,
+) -> Result<()> {
     let (aircraft, lattice) = load(file)?;
-    let s = state(&aircraft, &lattice, flight, rates)?;
+    let mut s = state(&aircraft, &lattice, flight, rates)?;
+    for d in deltas {
+        let bad = || {
+            let names: Vec<&str> = lattice.controls.iter().map(|c| c.name.as_str()).collect();
+            Error::Value(format!(
+                "--delta {d}: expected NAME=DEG with NAME one of [{}]",
+                names.join(", ")
+            ))
+        };
+        let (name, value) = d.split_once('=').ok_or_else(bad)?;
+        let k = lattice
+            .controls
+            .iter()
+            .position(|c| c.name == name.trim())
+            .ok_or_else(bad)?;
+        let deg: f64 = value.trim().parse().map_err(|_| bad())?;
+        s.deflections[k] = deg.to_radians();
+    }
     let sol = uvlm::steady::solve(&lattice, &s.inputs(), rho)?;
     let l = &sol.loads;
     let values: Vec<(String, f64)> = [
