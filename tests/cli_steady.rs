@@ -67,7 +67,13 @@ fn steady_speed_defaults_to_the_aircraft_speed() {
 fn derivatives_equal_finite_differences_of_steady_runs() {
     let (alpha, speed) = (2.0_f64, 30.0_f64);
     let d = uvlm_json(&[
-        "derivatives", AIRCRAFT, "--alpha", "2", "--speed", "30", "--json",
+        "derivatives",
+        AIRCRAFT,
+        "--alpha",
+        "2",
+        "--speed",
+        "30",
+        "--json",
     ]);
     let mut expected: BTreeSet<String> = [
         "CL_alpha", "CD_alpha", "Cm_alpha", "CY_beta", "Cl_beta", "Cn_beta", "CL_q", "Cm_q",
@@ -119,28 +125,60 @@ fn derivatives_equal_finite_differences_of_steady_runs() {
         ),
         (
             "p".to_string(),
-            vec!["--alpha".into(), a.clone(), format!("--p={}", h_rate * 2.0 * speed / b)],
-            vec!["--alpha".into(), a.clone(), format!("--p={}", -h_rate * 2.0 * speed / b)],
+            vec![
+                "--alpha".into(),
+                a.clone(),
+                format!("--p={}", h_rate * 2.0 * speed / b),
+            ],
+            vec![
+                "--alpha".into(),
+                a.clone(),
+                format!("--p={}", -h_rate * 2.0 * speed / b),
+            ],
             2.0 * h_rate,
         ),
         (
             "q".to_string(),
-            vec!["--alpha".into(), a.clone(), format!("--q={}", h_rate * 2.0 * speed / c)],
-            vec!["--alpha".into(), a.clone(), format!("--q={}", -h_rate * 2.0 * speed / c)],
+            vec![
+                "--alpha".into(),
+                a.clone(),
+                format!("--q={}", h_rate * 2.0 * speed / c),
+            ],
+            vec![
+                "--alpha".into(),
+                a.clone(),
+                format!("--q={}", -h_rate * 2.0 * speed / c),
+            ],
             2.0 * h_rate,
         ),
         (
             "r".to_string(),
-            vec!["--alpha".into(), a.clone(), format!("--r={}", h_rate * 2.0 * speed / b)],
-            vec!["--alpha".into(), a.clone(), format!("--r={}", -h_rate * 2.0 * speed / b)],
+            vec![
+                "--alpha".into(),
+                a.clone(),
+                format!("--r={}", h_rate * 2.0 * speed / b),
+            ],
+            vec![
+                "--alpha".into(),
+                a.clone(),
+                format!("--r={}", -h_rate * 2.0 * speed / b),
+            ],
             2.0 * h_rate,
         ),
     ];
     for ctrl in ["aileron", "elevator", "rudder"] {
         cases.push((
             format!("delta_{ctrl}"),
-            vec!["--alpha".into(), a.clone(), format!("--delta={ctrl}={h_deg}")],
-            vec!["--alpha".into(), a.clone(), format!("--delta={ctrl}={}", -h_deg)],
+            vec![
+                "--alpha".into(),
+                a.clone(),
+                format!("--delta={ctrl}={h_deg}"),
+            ],
+            vec![
+                "--alpha".into(),
+                a.clone(),
+                format!("--delta={ctrl}={}", -h_deg),
+            ],
             2.0 * h_deg.to_radians(),
         ));
     }
@@ -188,7 +226,13 @@ fn bad_input_is_one_line_and_nonzero_exit() {
     assert!(l.contains("flap") && l.contains("elevator"), "{l}");
     let l = one_line_error(&uvlm(&["steady", AIRCRAFT, "--alpha", "2", "--speed=-3"]));
     assert!(l.contains("speed"), "{l}");
-    one_line_error(&uvlm(&["derivatives", AIRCRAFT, "--alpha", "2", "--speed=0"]));
+    one_line_error(&uvlm(&[
+        "derivatives",
+        AIRCRAFT,
+        "--alpha",
+        "2",
+        "--speed=0",
+    ]));
     let dir = temp_dir("bad_toml");
     let bad = dir.join("bad.toml");
     std::fs::write(&bad, "name = \"x\"\n[[wing]]\nroot_chord = \"one\"\n").unwrap();

@@ -22,7 +22,9 @@ pub fn uvlm<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Output {
 }
 
 /// Run `uvlm`, require success, parse stdout as one JSON object.
-pub fn uvlm_json<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> serde_json::Map<String, serde_json::Value> {
+pub fn uvlm_json<S: AsRef<std::ffi::OsStr>>(
+    args: &[S],
+) -> serde_json::Map<String, serde_json::Value> {
     let out = uvlm(args);
     assert!(
         out.status.success(),
@@ -114,7 +116,10 @@ chordwise_spacing = "linear"
 "#,
         );
     }
-    let path = dir.join(format!("rect_{span}_{nc}x{ns}{}.toml", if fin { "_fin" } else { "" }));
+    let path = dir.join(format!(
+        "rect_{span}_{nc}x{ns}{}.toml",
+        if fin { "_fin" } else { "" }
+    ));
     std::fs::write(&path, text).unwrap();
     path
 }
