@@ -371,7 +371,7 @@ impl<'a> Parser<'a> {
                 }
                 "SCAL" => {
                     let (m, v) = self.numbers(3, "Xscale Yscale Zscale")?;
-                    if v[..3].iter().any(|x| *x == 0.0) {
+                    if v[..3].contains(&0.0) {
                         return Err(self.err(m, "SCALE factors must not be zero"));
                     }
                     s.scale = [v[0], v[1], v[2]];
