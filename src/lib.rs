@@ -27,5 +27,10 @@ pub mod wake;
 
 pub mod fmi;
 
+pub mod avl;
+pub mod derivatives;
+pub mod oscillation;
+pub mod vtk;
+
 /// 3-vector of f64 used for all geometry and velocities.
 pub type Vec3 = nalgebra::Vector3<f64>;

@@ -173,7 +173,9 @@ impl Wake {
         self.rows = rows.into();
     }
 
-    fn ring(&self, k: usize, s: usize) -> [Vec3; 4] {
+    /// Corners `[a_k, b_k, b_k+1, a_k+1]` (earth frame) of the ring of ring row `k`
+    /// behind strip `s` (also used to draw the wake, `vtk`).
+    pub fn ring(&self, k: usize, s: usize) -> [Vec3; 4] {
         let [a, b] = self.strip_vertices[s];
         [
             self.rows[k][a],
