@@ -21,6 +21,17 @@ pub const DEFAULT_SPEED: f64 = 30.0;
 /// and are refused before any memory is allocated for them.
 pub const MAX_PANELS: usize = 10_000;
 
+/// Range of every length of the file (chords, spans, coordinates) [m]. Outside it a
+/// value is a typing error or a unit mix-up, and in floating point it degenerates: a
+/// span of 1e-300 m gives panels of zero area, a coordinate of 1e300 m swallows the
+/// chord added to it. Refused with the key and its line rather than as a degenerate
+/// panel later (issue 6).
+pub const LENGTH_RANGE: (f64, f64) = (1e-6, 1e6);
+
+/// Smallest part of the chord a control or the fixed part ahead of it may take: below
+/// it the panels of that part are slivers whose vortex rings the solver cannot resolve.
+pub const MIN_CHORD_FRACTION: f64 = 1e-3;
+
 /// Spacing of panel edges along the chord or the span.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
@@ -158,7 +169,7 @@ pub struct Aircraft {
 impl Aircraft {
     /// Reads and validates an aircraft file; airfoil files are relative to its folder.
     pub fn from_file(path: &Path) -> Result<Aircraft> {
-        let text = std::fs::read_to_string(path)
+        let text = super::source::read_text(path)
             .map_err(|e| Error::Input(format!("{}: cannot read: {e}", path.display())))?;
         let base = path.parent().unwrap_or(Path::new("."));
         Aircraft::from_str(&text, base, &path.display().to_string())
@@ -274,6 +285,27 @@ fn validate(f: &AircraftFile, src: &Source<'_>) -> std::result::Result<(), Strin
         }
         Ok(())
     };
+    let (lo, hi) = LENGTH_RANGE;
+    let length = |path: &KeyPath, v: f64, what: &str| -> std::result::Result<(), String> {
+        positive(path, v, what)?;
+        if !(lo..=hi).contains(&v) {
+            return err(
+                path,
+                format!("{what} must lie between {lo:e} m and {hi:e} m (got {v} m)"),
+            );
+        }
+        Ok(())
+    };
+    let coordinate = |path: &KeyPath, v: f64| -> std::result::Result<(), String> {
+        finite(path, v)?;
+        if v.abs() > hi {
+            return err(
+                path,
+                format!("coordinates must lie within +-{hi:e} m (got {v} m)"),
+            );
+        }
+        Ok(())
+    };
     if f.name.trim().is_empty() {
         return err(&root.key("name"), "the aircraft name is empty".into());
     }
@@ -283,10 +315,21 @@ fn validate(f: &AircraftFile, src: &Source<'_>) -> std::result::Result<(), Strin
     if let Some(r) = &f.reference {
         let rp = root.key("reference");
         positive(&rp.key("area"), r.area, "the reference area")?;
-        positive(&rp.key("chord"), r.chord, "the reference chord")?;
-        positive(&rp.key("span"), r.span, "the reference span")?;
+        if !(lo * lo..=hi * hi).contains(&r.area) {
+            return err(
+                &rp.key("area"),
+                format!(
+                    "the reference area must lie between {:e} m^2 and {:e} m^2 (got {} m^2)",
+                    lo * lo,
+                    hi * hi,
+                    r.area
+                ),
+            );
+        }
+        length(&rp.key("chord"), r.chord, "the reference chord")?;
+        length(&rp.key("span"), r.span, "the reference span")?;
         for (i, v) in r.point.iter().enumerate() {
-            finite(&rp.key("point").index(i), *v)?;
+            coordinate(&rp.key("point").index(i), *v)?;
         }
     }
     if f.wing.is_empty() {
@@ -299,9 +342,9 @@ fn validate(f: &AircraftFile, src: &Source<'_>) -> std::result::Result<(), Strin
             return err(&wp.key("name"), "the wing name is empty".into());
         }
         for (i, v) in w.apex.iter().enumerate() {
-            finite(&wp.key("apex").index(i), *v)?;
+            coordinate(&wp.key("apex").index(i), *v)?;
         }
-        positive(&wp.key("root_chord"), w.root_chord, "the root chord")?;
+        length(&wp.key("root_chord"), w.root_chord, "the root chord")?;
         finite(&wp.key("incidence"), w.incidence)?;
         if w.chordwise_panels == 0 {
             return err(&wp.key("chordwise_panels"), "must be at least 1".into());
@@ -310,11 +353,18 @@ fn validate(f: &AircraftFile, src: &Source<'_>) -> std::result::Result<(), Strin
             return err(&wp, format!("wing '{}' has no [[wing.partition]]", w.name));
         }
         let mut incidence = w.incidence;
+        let mut chord = w.root_chord;
         check_incidence(incidence).or_else(|m| err(&wp.key("incidence"), m))?;
         for (pi, p) in w.partition.iter().enumerate() {
             let pp = wp.key("partition").index(pi);
-            positive(&pp.key("span"), p.span, "the partition span")?;
+            length(&pp.key("span"), p.span, "the partition span")?;
             positive(&pp.key("taper"), p.taper, "the taper ratio")?;
+            chord *= p.taper;
+            length(
+                &pp.key("taper"),
+                chord,
+                "the tip chord (root chord times the tapers)",
+            )?;
             finite(&pp.key("sweep"), p.sweep)?;
             finite(&pp.key("dihedral"), p.dihedral)?;
             finite(&pp.key("twist"), p.twist)?;
@@ -329,6 +379,17 @@ fn validate(f: &AircraftFile, src: &Source<'_>) -> std::result::Result<(), Strin
                     &pp.key("dihedral"),
                     format!("|dihedral| must not exceed 90 deg (got {}): the partition would fold back over itself", p.dihedral),
                 );
+            }
+            if let Some(prev) = pi.checked_sub(1).map(|i| &w.partition[i]) {
+                if (p.dihedral - prev.dihedral).abs() > 179.0 {
+                    return err(
+                        &pp.key("dihedral"),
+                        format!(
+                            "dihedral {} deg after {} deg turns the wing back by more than 179 deg: the partition would fold over the previous one",
+                            p.dihedral, prev.dihedral
+                        ),
+                    );
+                }
             }
             incidence += p.twist;
             check_incidence(incidence).or_else(|m| err(&pp.key("twist"), m))?;
@@ -349,11 +410,13 @@ fn validate(f: &AircraftFile, src: &Source<'_>) -> std::result::Result<(), Strin
                         format!("control name '{}' must be non-empty letters, digits or '_' (it becomes the FMU input delta_<name>)", c.name),
                     );
                 }
-                if !(c.chord_fraction > 0.0 && c.chord_fraction < 1.0) {
+                let f = MIN_CHORD_FRACTION;
+                if !(c.chord_fraction >= f && c.chord_fraction <= 1.0 - f) {
                     return err(
                         &cp.key("chord_fraction"),
                         format!(
-                            "must lie strictly between 0 and 1 (got {})",
+                            "must lie strictly between 0 and 1, and between {f} and {} to leave panels that can be solved (got {})",
+                            1.0 - f,
                             c.chord_fraction
                         ),
                     );

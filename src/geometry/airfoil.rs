@@ -112,7 +112,7 @@ impl AirfoilSpec {
             }
             AirfoilSpec::File(f) => {
                 let path = base_dir.join(f);
-                let text = std::fs::read_to_string(&path).map_err(|e| {
+                let text = super::source::read_text(&path).map_err(|e| {
                     format!(
                         "unknown airfoil '{f}': not flat, not NACAxxxx, and the file {} cannot be read ({e})",
                         path.display()

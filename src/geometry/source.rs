@@ -3,7 +3,9 @@
 //! our own validation after parsing) names the file, the key and the line.
 
 use std::fmt;
+use std::io::Read;
 use std::ops::Range;
+use std::path::Path;
 use toml_edit::{ImDocument, Item, Table, TableLike, Value};
 
 /// One step of a key path: a table key or an index into an array (of tables).
@@ -257,4 +259,26 @@ pub fn one_line(message: &str) -> String {
         .filter(|l| !l.is_empty())
         .collect::<Vec<_>>()
         .join("; ")
+}
+
+/// Largest aircraft or airfoil file read [bytes]: real ones are a few kB, so anything
+/// near this is a wrong path, and it is refused before it can exhaust memory.
+pub const MAX_FILE_BYTES: u64 = 16 << 20;
+
+/// Reads a text file given by a user. Only regular files are read (a device such as
+/// /dev/zero, a pipe nobody writes to or a directory would otherwise make the reader
+/// hang or run out of memory), and at most [`MAX_FILE_BYTES`].
+pub fn read_text(path: &Path) -> Result<String, String> {
+    let meta = std::fs::metadata(path).map_err(|e| e.to_string())?;
+    if !meta.is_file() {
+        return Err("not a regular file".into());
+    }
+    let mut text = String::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(MAX_FILE_BYTES + 1).read_to_string(&mut text))
+        .map_err(|e| e.to_string())?;
+    if text.len() as u64 > MAX_FILE_BYTES {
+        return Err(format!("larger than {} MB", MAX_FILE_BYTES >> 20));
+    }
+    Ok(text)
 }

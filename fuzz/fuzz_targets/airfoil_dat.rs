@@ -1,0 +1,12 @@
+//! Airfoil coordinate files (Selig and Lednicer, seeded from tests/data/*.dat).
+#![no_main]
+use libfuzzer_sys::fuzz_target;
+
+#[path = "../../tests/robust_oracle/mod.rs"]
+mod oracle;
+
+fuzz_target!(|data: &[u8]| {
+    if let Ok(text) = std::str::from_utf8(data) {
+        oracle::dat(text);
+    }
+});
