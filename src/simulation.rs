@@ -231,6 +231,14 @@ const WAKE_BLOWUP: f64 = 50.0;
 /// reference spans.
 const STEADY_START_SPANS: f64 = 20.0;
 
+/// Most wake rows a simulation may be asked to hold at once (`max_wake_rows`, or the
+/// rows of a steady start's initial wake). The memory of the wake and the cost of a
+/// free-wake step grow with the rows (the latter with their square); far beyond this
+/// a step takes hours or the allocation fails and aborts the process (a master
+/// passing h = 1e-12 s to a steady start with unlimited rows asked for 10^12 rows),
+/// so such a request is refused with a message instead.
+pub const MAX_WAKE_ROWS: usize = 10_000;
+
 impl Simulation {
     /// Build a simulation of `lattice` with `settings` (checked: finite, positive
     /// density, non-negative core factors, ...). Inputs start at rest.
@@ -246,6 +254,12 @@ impl Simulation {
                     "{name} = {k} must be finite and >= 0"
                 )));
             }
+        }
+        if settings.max_wake_rows > MAX_WAKE_ROWS {
+            return Err(Error::Value(format!(
+                "max_wake_rows = {} exceeds the limit of {MAX_WAKE_ROWS} rows (0 = unlimited)",
+                settings.max_wake_rows
+            )));
         }
         if lattice.panels.is_empty() || lattice.strips.is_empty() {
             return Err(Error::Geometry(format!(
@@ -508,8 +522,16 @@ impl Simulation {
         let n_rows = if self.settings.max_wake_rows > 0 {
             self.settings.max_wake_rows
         } else {
-            (STEADY_START_SPANS * self.lattice.reference.span / (flight.airspeed * dt)).ceil()
-                as usize
+            let rows =
+                (STEADY_START_SPANS * self.lattice.reference.span / (flight.airspeed * dt)).ceil();
+            if !(rows <= MAX_WAKE_ROWS as f64) {
+                return Err(Error::Value(format!(
+                    "a steady start with max_wake_rows = 0 (unlimited) lays a wake of \
+                     {STEADY_START_SPANS} spans in rows of V dt: {rows:e} rows at dt = {dt:e} s, \
+                     more than {MAX_WAKE_ROWS}; set max_wake_rows or use a larger step"
+                )));
+            }
+            rows as usize
         };
         let shift = (Vec3::from(self.inputs.wind_ned)
             - self.placement.a_v * Vec3::from(self.inputs.velocity))
