@@ -7,10 +7,10 @@
 //! - E, earth frame (north, east, down): r_E = R0 + A_V r_B, A_V of Eq. 3.9.
 
 use crate::error::{Error, Result};
-use crate::lattice::{Hinge, Lattice};
+use crate::lattice::Hinge;
 use crate::simulation::Inputs;
 use crate::Vec3;
-use nalgebra::{Matrix3, Rotation3, Unit};
+use nalgebra::{Matrix3, Unit};
 use serde::{Deserialize, Serialize};
 
 /// G <-> B: T = diag(-1, 1, -1) (its own inverse).
@@ -135,29 +135,6 @@ impl FlightCondition {
             y_w,
             z_w,
         })
-    }
-}
-
-/// Rotation of a point about a hinge line by `angle` (right-hand rule about
-/// `hinge.axis`).
-pub fn rotate_about_hinge(p: &Vec3, hinge: &Hinge, angle: f64) -> Vec3 {
-    if angle == 0.0 {
-        return *p;
-    }
-    let rot = Rotation3::from_axis_angle(&Unit::new_normalize(hinge.axis), angle);
-    hinge.origin + rot * (p - hinge.origin)
-}
-
-/// Corners of `panel` with the control deflections applied (each control-surface
-/// panel rotated about its hinge by `gain * delta`).
-pub fn deflected_corners(lattice: &Lattice, panel: usize, deflections: &[f64]) -> [Vec3; 4] {
-    let p = &lattice.panels[panel];
-    match &p.hinge {
-        Some(h) => {
-            let angle = h.gain * deflections[h.control];
-            p.corners.map(|c| rotate_about_hinge(&c, h, angle))
-        }
-        None => p.corners,
     }
 }
 

@@ -613,7 +613,7 @@ impl Simulation {
         } else {
             let rows =
                 (STEADY_START_SPANS * self.lattice.reference.span / (flight.airspeed * dt)).ceil();
-            if !(rows <= MAX_WAKE_ROWS as f64) {
+            if rows.is_nan() || rows > MAX_WAKE_ROWS as f64 {
                 return Err(Error::Value(format!(
                     "a steady start with max_wake_rows = 0 (unlimited) lays a wake of \
                      {STEADY_START_SPANS} spans in rows of V dt: {rows:e} rows at dt = {dt:e} s, \
@@ -661,7 +661,7 @@ impl Simulation {
     fn build_rings(&mut self) -> Result<()> {
         let corners: Vec<[Vec3; 4]> = (0..self.lattice.panels.len())
             .map(|i| {
-                let mut c = kinematics::deflected_corners(&self.lattice, i, &self.deflections);
+                let mut c = self.lattice.deflected_corners(i, &self.deflections);
                 if let Some(d) = &self.deformation {
                     for (p, u) in c.iter_mut().zip(&d.displacement[i]) {
                         *p += u;

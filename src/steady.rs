@@ -66,7 +66,7 @@ pub fn solve(lattice: &Lattice, inputs: &Inputs, rho: f64) -> Result<SteadySolut
     crate::simulation::validate_positive("air density rho", rho)?;
     let flight = FlightCondition::of(inputs)?;
     let corners = (0..lattice.panels.len())
-        .map(|i| kinematics::deflected_corners(lattice, i, &inputs.deflections))
+        .map(|i| lattice.deflected_corners(i, &inputs.deflections))
         .collect();
     let rings = Rings::new(lattice, corners, Vec3::zeros())?;
     let d = free_stream_direction(&flight);

@@ -2,19 +2,14 @@
 //! steady solver, Wagner (Jones), Theodorsen, Kelvin's theorem.
 
 mod common;
-use common::{level_flight, reference, trapezoid, wing};
+use common::level_flight;
 use std::f64::consts::{PI, TAU};
 use uvlm::lattice::Lattice;
 use uvlm::motion::{run, Harmonic, Motion};
 use uvlm::simulation::{Settings, Simulation};
 
-fn rectangle(ar: f64, nx: usize, ny: usize, cosine: bool) -> Lattice {
-    wing(
-        &trapezoid(ar / 2.0, 1.0, 1.0, 0.0, ny, cosine),
-        nx,
-        None,
-        reference(ar, 1.0, ar, [0.25, 0.0, 0.0]),
-    )
+fn rectangle(ar: f64, nx: usize, ny: usize, tip_dense: bool) -> Lattice {
+    common::rectangle(ar, nx, ny, if tip_dense { "halfsine" } else { "linear" })
 }
 
 fn impulsive(free_wake: bool) -> Settings {
@@ -399,18 +394,23 @@ fn prescribed_deformation_equals_the_same_motion_as_heave() {
 /// flap hinged at the leading edge deflected by delta(t) = theta(t).
 fn pitch_vs_flap(dt: f64) -> (f64, f64) {
     let (u, amp, omega) = (10.0, 3f64.to_radians(), 6.0 * PI);
-    let flap = common::Flap {
-        chord_fraction: 1.0,
-        panels: 4,
-        y_in: 0.0,
-        y_out: 2.0,
-    };
-    let l = wing(
-        &trapezoid(2.0, 1.0, 1.0, 0.0, 6, false),
+    // AR 4 plate, moments about the leading edge; every panel hinged on the
+    // leading-edge line (a file's control cannot take the whole chord)
+    let mut l = common::wing(
+        1.0,
         4,
-        Some(flap),
-        reference(4.0, 1.0, 4.0, [0.0; 3]),
+        &[common::part(2.0, 1.0, 0.0, 6, "linear")],
+        (4.0, 1.0, 4.0, [0.0; 3]),
     );
+    l.controls = vec![uvlm::lattice::Control { name: "all".into() }];
+    for p in l.panels.iter_mut() {
+        p.hinge = Some(uvlm::lattice::Hinge {
+            control: 0,
+            origin: uvlm::Vec3::zeros(),
+            axis: uvlm::Vec3::new(0.0, 1.0, 0.0),
+            gain: 1.0,
+        });
+    }
     let mut a = Simulation::new(l.clone(), impulsive(false)).unwrap();
     let mut b = Simulation::new(l, impulsive(false)).unwrap();
     let (mut worst, mut scale) = (0.0f64, 0.0f64);

@@ -1,144 +1,82 @@
-//! Test-only planar wing builder, used until the geometry (Aircraft::from_str) is
-//! merged: a wing mirrored about y = 0 from (y, x_le, chord) stations, root first,
-//! with linear chordwise panels and an optional symmetric trailing-edge flap.
+//! Aircraft for the validation tests, written as aircraft-file TOML (the same path a
+//! user's file takes: Aircraft::from_str -> lattice).
 #![allow(dead_code)]
 
-use uvlm::lattice::{Control, Hinge, Lattice, Panel, Reference, Strip, Wing};
-use uvlm::Vec3;
+use std::fmt::Write;
+use std::path::Path;
+use uvlm::geometry::Aircraft;
+use uvlm::lattice::Lattice;
 
-pub struct Flap {
-    pub chord_fraction: f64,
+/// The lattice of an aircraft file's text.
+pub fn lattice(toml: &str) -> Lattice {
+    Aircraft::from_str(toml, Path::new("."), "test")
+        .unwrap()
+        .lattice()
+        .unwrap()
+}
+
+/// A partition of a flat symmetric wing.
+pub struct Part {
+    pub span: f64,
+    pub taper: f64,
+    /// Quarter-chord sweep [deg].
+    pub sweep: f64,
     pub panels: usize,
-    /// Spanwise extent |y| (must coincide with stations).
-    pub y_in: f64,
-    pub y_out: f64,
+    pub spacing: &'static str,
+    /// Optional `[wing.partition.control]` body (its key lines).
+    pub control: Option<&'static str>,
 }
 
+/// A flat symmetric wing with its apex at the origin, `nx` chordwise panels and an
+/// explicit reference (area, chord, span, point).
 pub fn wing(
-    half: &[(f64, f64, f64)],
+    root_chord: f64,
     nx: usize,
-    flap: Option<Flap>,
-    reference: Reference,
+    parts: &[Part],
+    reference: (f64, f64, f64, [f64; 3]),
 ) -> Lattice {
-    // chordwise fractions
-    let fractions: Vec<f64> = match &flap {
-        None => (0..=nx).map(|r| r as f64 / nx as f64).collect(),
-        Some(f) => {
-            let main = nx - f.panels;
-            let h = 1.0 - f.chord_fraction;
-            let mut v: Vec<f64> = (0..=main)
-                .map(|r| h * r as f64 / main.max(1) as f64)
-                .collect();
-            v.extend((1..=f.panels).map(|r| h + f.chord_fraction * r as f64 / f.panels as f64));
-            v
+    let (area, chord, span, p) = reference;
+    let mut t = format!(
+        "name = \"test\"\n[reference]\narea = {area:?}\nchord = {chord:?}\nspan = {span:?}\npoint = [{:?}, {:?}, {:?}]\n\
+         [[wing]]\nname = \"wing\"\nsymmetric = true\napex = [0.0, 0.0, 0.0]\nroot_chord = {root_chord:?}\n\
+         root_airfoil = \"flat\"\nchordwise_panels = {nx}\n",
+        p[0], p[1], p[2]
+    );
+    for part in parts {
+        write!(
+            t,
+            "[[wing.partition]]\nspan = {:?}\ntaper = {:?}\nsweep = {:?}\nspanwise_panels = {}\nspanwise_spacing = \"{}\"\n",
+            part.span, part.taper, part.sweep, part.panels, part.spacing
+        )
+        .unwrap();
+        if let Some(c) = part.control {
+            write!(t, "[wing.partition.control]\n{c}\n").unwrap();
         }
-    };
-    // full-span stations, left tip to right tip
-    let mut st: Vec<(f64, f64, f64)> = half.iter().rev().map(|&(y, x, c)| (-y, x, c)).collect();
-    st.extend(half.iter().skip(1).copied());
-    let point = |k: usize, f: f64| {
-        let (y, x, c) = st[k];
-        Vec3::new(x + f * c, y, 0.0)
-    };
-    let hinge_pt = |y: f64| {
-        let f = flap.as_ref().unwrap();
-        let k = st
-            .iter()
-            .position(|s| s.0 == y)
-            .expect("flap edge at a station");
-        point(k, 1.0 - f.chord_fraction)
-    };
-    let mut panels = Vec::new();
-    let mut strips = Vec::new();
-    for k in 0..st.len() - 1 {
-        let start = panels.len();
-        let ymid = 0.5 * (st[k].0 + st[k + 1].0);
-        for r in 0..nx {
-            let corners = [
-                point(k, fractions[r]),
-                point(k + 1, fractions[r]),
-                point(k + 1, fractions[r + 1]),
-                point(k, fractions[r + 1]),
-            ];
-            let hinge = flap.as_ref().and_then(|f| {
-                let in_flap = ymid.abs() > f.y_in && ymid.abs() < f.y_out && r >= nx - f.panels;
-                in_flap.then(|| {
-                    let (o, e) = if ymid > 0.0 {
-                        (hinge_pt(f.y_in), hinge_pt(f.y_out))
-                    } else {
-                        (hinge_pt(-f.y_out), hinge_pt(-f.y_in))
-                    };
-                    Hinge {
-                        control: 0,
-                        origin: o,
-                        axis: (e - o).normalize(),
-                        gain: 1.0,
-                    }
-                })
-            });
-            panels.push(Panel {
-                corners,
-                strip: k,
-                row: r,
-                hinge,
-            });
-        }
-        strips.push(Strip {
-            panels: start..panels.len(),
-            wing: 0,
-        });
     }
-    let n_strips = strips.len();
-    Lattice {
-        name: "test".into(),
-        reference,
-        panels,
-        strips,
-        wings: vec![Wing {
-            name: "wing".into(),
-            strips: 0..n_strips,
-        }],
-        controls: if flap.is_some() {
-            vec![Control {
-                name: "flap".into(),
-            }]
-        } else {
-            vec![]
-        },
-    }
+    lattice(&t)
 }
 
-/// Stations y_k = s * f(k/n) of a straight tapered swept wing (LE sweep tangent
-/// `tan_le`), root chord cr, tip chord ct.
-pub fn trapezoid(
-    semispan: f64,
-    cr: f64,
-    ct: f64,
-    tan_le: f64,
-    ny: usize,
-    cosine: bool,
-) -> Vec<(f64, f64, f64)> {
-    (0..=ny)
-        .map(|k| {
-            let t = k as f64 / ny as f64;
-            let eta = if cosine {
-                (t * std::f64::consts::FRAC_PI_2).sin()
-            } else {
-                t
-            };
-            let y = semispan * eta;
-            (y, y * tan_le, cr + (ct - cr) * eta)
-        })
-        .collect()
-}
-
-pub fn reference(area: f64, chord: f64, span: f64, point: [f64; 3]) -> Reference {
-    Reference {
-        area,
-        chord,
+/// One straight partition.
+pub fn part(span: f64, taper: f64, sweep: f64, panels: usize, spacing: &'static str) -> Part {
+    Part {
         span,
-        point: Vec3::from(point),
+        taper,
+        sweep,
+        panels,
+        spacing,
+        control: None,
     }
+}
+
+/// Flat rectangular wing of chord 1, aspect ratio `ar`, `nx` chordwise and `ny`
+/// spanwise panels per half; moments about the root quarter chord.
+pub fn rectangle(ar: f64, nx: usize, ny: usize, spacing: &'static str) -> Lattice {
+    wing(
+        1.0,
+        nx,
+        &[part(ar / 2.0, 1.0, 0.0, ny, spacing)],
+        (ar, 1.0, ar, [0.25, 0.0, 0.0]),
+    )
 }
 
 pub fn level_flight(speed: f64, alpha: f64, n_controls: usize) -> uvlm::simulation::Inputs {
