@@ -115,6 +115,9 @@ fn state_names(mask: u8) -> String {
 /// Marks a live instance behind an `fmi2Component` pointer.
 pub const INSTANCE_MAGIC: u64 = 0x5556_4c4d_464d_5532; // "UVLMFMU2"
 
+/// One instance. `repr(C)` keeps the magic number at offset 0, so checking a
+/// foreign `fmi2Component` reads only its first 8 bytes.
+#[repr(C)]
 pub struct Instance {
     magic: u64,
     pub log: Log,

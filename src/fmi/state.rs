@@ -38,7 +38,9 @@ pub struct Snapshot {
     pub time: f64,
 }
 
-/// What an `fmi2FMUstate` points to.
+/// What an `fmi2FMUstate` points to. `repr(C)` keeps the magic number at offset 0,
+/// so checking a foreign pointer reads only its first 8 bytes.
+#[repr(C)]
 pub struct StateBox {
     pub magic: u64,
     pub snapshot: Snapshot,
