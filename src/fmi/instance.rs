@@ -14,7 +14,7 @@ use super::logging::Log;
 use super::model::{aircraft_in_resources, path_from_uri, Model};
 use super::state::Snapshot;
 use super::types::*;
-use super::variables::{Binding, Causality, Parameter, Type, Value};
+use super::variables::{Causality, Type, Value};
 use crate::simulation::{Loads, Simulation};
 use std::collections::HashMap;
 use std::ffi::CString;
@@ -427,13 +427,6 @@ impl Instance {
             if let (Some(x), Some(min)) = (number, v.min) {
                 if x < min {
                     return Err(format!("'{}' = {x} is below its minimum {min}", v.name));
-                }
-            }
-            if v.binding == Binding::Parameter(Parameter::VtkDir) {
-                if let Value::String(s) = value {
-                    if s.contains('\0') {
-                        return Err("vtk_dir contains a NUL character".into());
-                    }
                 }
             }
             idx.push(i);
