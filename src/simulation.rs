@@ -231,6 +231,14 @@ const WAKE_BLOWUP: f64 = 50.0;
 /// reference spans.
 const STEADY_START_SPANS: f64 = 20.0;
 
+/// Most wake rows a simulation may be asked to hold at once (`max_wake_rows`, or the
+/// rows of a steady start's initial wake). The memory of the wake and the cost of a
+/// free-wake step grow with the rows (the latter with their square); far beyond this
+/// a step takes hours or the allocation fails and aborts the process (a master
+/// passing h = 1e-12 s to a steady start with unlimited rows asked for 10^12 rows),
+/// so such a request is refused with a message instead.
+pub const MAX_WAKE_ROWS: usize = 10_000;
+
 impl Simulation {
     /// Build a simulation of `lattice` with `settings` (checked: finite, positive
     /// density, non-negative core factors, ...). Inputs start at rest.
@@ -246,6 +254,12 @@ impl Simulation {
                     "{name} = {k} must be finite and >= 0"
                 )));
             }
+        }
+        if settings.max_wake_rows > MAX_WAKE_ROWS {
+            return Err(Error::Value(format!(
+                "max_wake_rows = {} exceeds the limit of {MAX_WAKE_ROWS} rows (0 = unlimited)",
+                settings.max_wake_rows
+            )));
         }
         if lattice.panels.is_empty() || lattice.strips.is_empty() {
             return Err(Error::Geometry(format!(
@@ -340,6 +354,13 @@ impl Simulation {
     }
     /// Solve at the current time for the current inputs (steady start or impulsive
     /// start per the settings) and return the loads; call once before `step`.
+    ///
+    /// Steady start: the loads of [`steady::solve`]; the discrete wake is laid at the
+    /// first step (when dt is known). Impulsive start (also used when a deformation
+    /// is set, which the steady solution does not model): no wake, the rings close
+    /// at the trailing edge (the starting vortex); the loads are the circulatory
+    /// ones at t = 0+ (the added-mass impulse of a truly impulsive start is a delta
+    /// function; the first step's dSigma/dt carries the jump from this state).
     pub fn initialize(&mut self) -> Result<Loads> {
         let flight = FlightCondition::of(&self.inputs)?;
         self.time = 0.0;
@@ -420,6 +441,88 @@ impl Simulation {
     /// Number of wake vortex rings currently held.
     pub fn wake_panels(&self) -> usize {
         self.wake.rings()
+    }
+
+    /// Checks the internal consistency of a simulation read from a saved state (which
+    /// `Deserialize` alone does not): array sizes match the lattice, numbers are
+    /// finite, indices in range. `Error::Value` names what is wrong.
+    pub fn check_state(&self) -> Result<()> {
+        let bad = |m: String| Err(Error::Value(format!("inconsistent simulation state: {m}")));
+        let n = self.lattice.panels.len();
+        let n_strips = self.lattice.strips.len();
+        let nc = self.lattice.controls.len();
+        if n == 0 || n_strips == 0 {
+            return bad("no panels".into());
+        }
+        for (s, strip) in self.lattice.strips.iter().enumerate() {
+            if strip.panels.is_empty() || strip.panels.end > n {
+                return bad(format!("strip {s} has an invalid panel range"));
+            }
+        }
+        for p in &self.lattice.panels {
+            if let Some(h) = &p.hinge {
+                if h.control >= nc {
+                    return bad("a hinge names a missing control".into());
+                }
+            }
+        }
+        validate_inputs(&self.lattice, &self.inputs)?;
+        let Some(rings) = &self.rings else {
+            return bad("no rings".into());
+        };
+        if rings.len() != n
+            || rings.te_panel.len() != n_strips
+            || rings.te_panel.iter().any(|&j| j >= n)
+        {
+            return bad("the rings do not match the lattice".into());
+        }
+        if rings.upstream.iter().flatten().any(|&u| u >= n) {
+            return bad("a ring index is out of range".into());
+        }
+        let sized = |v: &[f64]| v.is_empty() || v.len() == n;
+        if !sized(&self.gamma) || !sized(&self.sigma) || !sized(&self.delta_cp) {
+            return bad("the ring strengths do not match the lattice".into());
+        }
+        if self.started && (self.gamma.len() != n || self.sigma.len() != n) {
+            return bad("an initialised simulation without ring strengths".into());
+        }
+        if self.deflections.len() != nc || self.ring_deflections.len() != nc {
+            return bad("the deflections do not match the controls".into());
+        }
+        if let Some(d) = &self.deformation {
+            if d.displacement.len() != n || d.velocity.len() != n {
+                return bad("the deformation does not match the lattice".into());
+            }
+        }
+        self.wake
+            .check(n_strips)
+            .map_err(|m| Error::Value(format!("inconsistent simulation state: {m}")))?;
+        let numbers = self
+            .gamma
+            .iter()
+            .chain(&self.sigma)
+            .chain(&self.delta_cp)
+            .chain(&self.deflections)
+            .chain(self.placement.r0.iter())
+            .chain(self.placement.a_v.iter())
+            .chain(std::iter::once(&self.time));
+        let geometry = rings
+            .corners
+            .iter()
+            .chain(&rings.panel_corners)
+            .flatten()
+            .chain(&rings.colloc)
+            .chain(&rings.normal)
+            .flat_map(|v| v.iter());
+        if numbers
+            .chain(geometry)
+            .chain(&rings.area)
+            .chain(&rings.eps)
+            .any(|x| !x.is_finite())
+        {
+            return bad("non-finite numbers".into());
+        }
+        check_finite(&self.loads)
     }
 
     fn advance(&mut self, dt: f64) -> Result<()> {
@@ -508,8 +611,16 @@ impl Simulation {
         let n_rows = if self.settings.max_wake_rows > 0 {
             self.settings.max_wake_rows
         } else {
-            (STEADY_START_SPANS * self.lattice.reference.span / (flight.airspeed * dt)).ceil()
-                as usize
+            let rows =
+                (STEADY_START_SPANS * self.lattice.reference.span / (flight.airspeed * dt)).ceil();
+            if !(rows <= MAX_WAKE_ROWS as f64) {
+                return Err(Error::Value(format!(
+                    "a steady start with max_wake_rows = 0 (unlimited) lays a wake of \
+                     {STEADY_START_SPANS} spans in rows of V dt: {rows:e} rows at dt = {dt:e} s, \
+                     more than {MAX_WAKE_ROWS}; set max_wake_rows or use a larger step"
+                )));
+            }
+            rows as usize
         };
         let shift = (Vec3::from(self.inputs.wind_ned)
             - self.placement.a_v * Vec3::from(self.inputs.velocity))
@@ -689,7 +800,8 @@ impl Simulation {
         let mut out = Vec::with_capacity(points.len());
         for (a, b) in vwing.iter().zip(&vwake) {
             let v = a + b;
-            if !(v.norm() < limit) {
+            let speed = v.norm();
+            if speed.is_nan() || speed >= limit {
                 return Err(Error::Solver(format!(
                     "the free wake is blowing up (induced velocity {:.3e} m/s at a wake vertex, \
                      airspeed {:.3} m/s); use larger core factors k_wing/k_wake (thesis 3.3.6), \
