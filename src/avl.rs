@@ -43,9 +43,9 @@ pub fn convert_file(path: &Path, output_dir: &Path) -> Result<Conversion> {
 }
 
 /// Convert AVL text. `avl_dir` is the folder AFILE names are relative to,
-/// `output_dir` the folder of the TOML file (airfoil paths are written relative to it
-/// when both are relative or both absolute, absolute otherwise), `label` names the
-/// input in error messages.
+/// `output_dir` the folder of the TOML file (airfoil paths are written relative to
+/// it, or absolute when no relative path exists), `label` names the input in error
+/// messages.
 pub fn convert(text: &str, avl_dir: &Path, output_dir: &Path, label: &str) -> Result<Conversion> {
     let mut parser = Parser::new(text, label);
     let file = parser.parse()?;
@@ -577,8 +577,14 @@ fn airfoil_name(a: &Airfoil, avl_dir: &Path, output_dir: &Path) -> String {
             if p.is_absolute() {
                 return f.clone();
             }
+            // Relative to the TOML file's folder when both folders are known as
+            // absolute paths, else absolute.
             let full = avl_dir.join(p);
-            relative_to(&full, output_dir)
+            let absolute = |q: &Path| std::path::absolute(q).ok();
+            let rel = absolute(&full)
+                .zip(absolute(output_dir))
+                .and_then(|(f, o)| relative_to(&f, &o));
+            rel.or_else(|| absolute(&full))
                 .unwrap_or(full)
                 .to_string_lossy()
                 .into_owned()
@@ -963,6 +969,85 @@ SECTION
         ) + "CONTROL\nflap 1 0.8 0 0 0 1\n";
         let e = convert(&text, Path::new("."), Path::new("."), "t.avl").unwrap_err();
         assert!(e.to_string().contains("Xhinge"), "{e}");
+    }
+
+    fn error_of(text: &str) -> String {
+        convert(text, Path::new("."), Path::new("."), "t.avl")
+            .unwrap_err()
+            .to_string()
+    }
+
+    /// `MINIMAL` with `extra` after the first and `extra2` after the second SECTION.
+    fn with_sections(extra: &str, extra2: &str) -> String {
+        MINIMAL.replace(
+            "SECTION\n0 0 0 1 0\n",
+            &format!("SECTION\n0 0 0 1 0\n{extra}"),
+        ) + extra2
+    }
+
+    #[test]
+    fn what_cannot_be_converted_is_an_error() {
+        let cases = [
+            (MINIMAL.replace("0 0 0\n4.0", "1 0 0\n4.0"), "iYsym"),
+            (MINIMAL.replace("0 0 0\n4.0", "0 1 0\n4.0"), "iZsym"),
+            (
+                MINIMAL.replace("YDUPLICATE\n0.0", "YDUPLICATE\n1.0"),
+                "YDUPLICATE",
+            ),
+            (MINIMAL.replace("YDUPLICATE\n0.0", "NOWAKE"), "NOWAKE"),
+            (with_sections("NACA\n23012\n", ""), "4-digit"),
+            (with_sections("AIRFOIL\n1 0\n0 0\n", ""), "AIRFOIL"),
+            (
+                with_sections(
+                    "CONTROL\nslat 1 -0.2 0 0 0 1\n",
+                    "CONTROL\nslat 1 -0.2 0 0 0 1\n",
+                ),
+                "leading-edge",
+            ),
+            (
+                with_sections(
+                    "CONTROL\nflap 1 0.7 0 0 0 1\nCONTROL\nail 1 0.7 0 0 0 -1\n",
+                    "CONTROL\nflap 1 0.7 0 0 0 1\nCONTROL\nail 1 0.7 0 0 0 -1\n",
+                ),
+                "one control per partition",
+            ),
+            (
+                with_sections("CONTROL\nflap 1 0.7 0 0 0 1\n", ""),
+                "one section only",
+            ),
+            (MINIMAL.replace("4 1.0 8 1.0", "4 1.0"), "Nspan"),
+            (MINIMAL.replace("0 2 0 1 0", "0 0 0 1 0"), "coincide"),
+        ];
+        for (text, needle) in cases {
+            let e = error_of(&text);
+            assert!(e.contains(needle), "expected \"{needle}\" in: {e}");
+            assert!(e.contains("t.avl"), "{e}");
+        }
+    }
+
+    #[test]
+    fn scale_translate_angle_and_controls() {
+        let text = MINIMAL.replace(
+            "YDUPLICATE\n0.0\n",
+            "YDUPLICATE\n0.0\nSCALE\n2 2 2\nTRANSLATE\n1 0 0.5\nANGLE\n3\n",
+        );
+        let text = text.replace(
+            "SECTION\n0 0 0 1 0\n",
+            "SECTION\n0 0 0 1 0\nCONTROL\nail 1 0.75 0 0 0 -1\n",
+        ) + "CONTROL\nail 1 0.75 0 0 0 -1\n";
+        let c = convert(&text, Path::new("."), Path::new("."), "t.avl").unwrap();
+        let v: toml::Value = toml::from_str(&c.toml).unwrap();
+        let w = &v["wing"][0];
+        assert_eq!(w["root_chord"].as_float(), Some(2.0));
+        assert_eq!(w["incidence"].as_float(), Some(3.0));
+        let p = &w["partition"][0];
+        assert!((p["span"].as_float().unwrap() - 4.0).abs() < 1e-12);
+        let ctrl = &p["control"];
+        assert_eq!(ctrl["antisymmetric"].as_bool(), Some(true));
+        assert!((ctrl["chord_fraction"].as_float().unwrap() - 0.25).abs() < 1e-15);
+        // 4 chordwise in AVL: 1 on the flap, 3 ahead of it
+        assert_eq!(ctrl["chordwise_panels"].as_integer(), Some(1));
+        assert_eq!(w["chordwise_panels"].as_integer(), Some(3));
     }
 
     #[test]

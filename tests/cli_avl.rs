@@ -4,26 +4,20 @@
 //! tests/data/plane.avl, worked out by hand from the file (SCALE, then TRANSLATE,
 //! ANGLE added to Ainc, YDUPLICATE mirroring about y = 0).
 
+mod cli_common;
+use cli_common::{temp_dir, uvlm};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use uvlm::geometry::Aircraft;
 use uvlm::lattice::Lattice;
 use uvlm::Vec3;
 
-fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("uvlm_cli_avl_{tag}_{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
 fn import(avl: &Path, toml: &Path) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_uvlm"))
-        .arg("import-avl")
-        .arg(avl)
-        .arg("--output")
-        .arg(toml)
-        .output()
-        .unwrap()
+    uvlm(&[
+        std::ffi::OsStr::new("import-avl"),
+        avl.as_os_str(),
+        std::ffi::OsStr::new("--output"),
+        toml.as_os_str(),
+    ])
 }
 
 /// (leading edge, trailing edge) at every spanwise station of a lattice wing.
@@ -157,5 +151,41 @@ fn body_is_one_line_error_with_nonzero_exit() {
         "{stderr}"
     );
     assert!(!toml.exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// AFILE names are relative to the AVL file; the converted file, written to another
+/// folder, still finds the airfoil, and the lattice carries its camber (parabolic
+/// arc of 4 %: z = 0.16 x (1 - x), 0.04 c at mid-chord).
+#[test]
+fn afile_airfoil_is_found_from_another_folder() {
+    let dir = temp_dir("afile");
+    let src = dir.join("avl");
+    let out = dir.join("toml");
+    std::fs::create_dir_all(&src).unwrap();
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::copy("tests/data/parabolic4.dat", src.join("parabolic4.dat")).unwrap();
+    let avl = src.join("wing.avl");
+    std::fs::write(
+        &avl,
+        "cambered wing\n0\n0 0 0\n4 1 4\n0.25 0 0\nSURFACE\nWing\n4 0.0 4 0.0\n\
+         YDUPLICATE\n0\nSECTION\n0 0 0 1 0\nAFILE\nparabolic4.dat\n\
+         SECTION\n0 2 0 1 0\nAFILE\nparabolic4.dat\n",
+    )
+    .unwrap();
+    let toml = out.join("wing.toml");
+    let o = import(&avl, &toml);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let aircraft = Aircraft::from_file(&toml).unwrap();
+    assert_eq!(
+        aircraft.resource_files(),
+        vec![PathBuf::from("../avl/parabolic4.dat")]
+    );
+    let lattice = aircraft.lattice().unwrap();
+    // mid-chord: the front corners of the third of four linear panels
+    for strip in &lattice.strips {
+        let mid = lattice.panels[strip.panels.start + 2].corners[0];
+        assert!((mid.z - 0.04).abs() < 2e-3, "camber at mid-chord {}", mid.z);
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -49,9 +49,10 @@ fn oscillation(
 /// so Cm_q + Cm_alphadot = -pi/2 per q c/2V at every frequency.
 ///
 /// Tolerance 5 %: the vortex lattice converges to the thin-airfoil value as the
-/// chordwise panels are refined (at k = 0.5 we measured -1.88, -1.85, -1.71, -1.61
-/// for 2, 4, 8, 16 chordwise panels); the rest is finite span (AR 50) and the wake
-/// of 7.5 chords kept. The test also checks that refinement moves towards -pi/2.
+/// chordwise panels are refined (this case, k = 0.5, 25 steps per cycle, gave -1.80,
+/// -1.77, -1.67, -1.61 for 2, 4, 8, 16 chordwise panels, i.e. 15 % to 2.5 % off);
+/// the rest is finite span (AR 50) and the wake of 7.5 chords kept. The test also
+/// checks that refinement moves towards -pi/2.
 #[test]
 fn slender_plate_pitch_damping_is_minus_half_pi() {
     let dir = temp_dir("plate");
