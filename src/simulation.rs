@@ -145,6 +145,27 @@ pub fn validate_inputs(lattice: &Lattice, inputs: &Inputs) -> Result<()> {
     Ok(())
 }
 
+/// Checks that a deformation gives one finite displacement and velocity per panel.
+fn check_deformation(lattice: &Lattice, d: &Deformation) -> Result<()> {
+    let n = lattice.panels.len();
+    if d.displacement.len() != n || d.velocity.len() != n {
+        return Err(Error::Value(format!(
+            "the deformation gives {} displacements and {} velocities for {n} panels",
+            d.displacement.len(),
+            d.velocity.len()
+        )));
+    }
+    if d.displacement
+        .iter()
+        .chain(&d.velocity)
+        .flatten()
+        .any(|v| !v.iter().all(|x| x.is_finite()))
+    {
+        return Err(Error::Value("the deformation is not finite".into()));
+    }
+    Ok(())
+}
+
 /// Checks that a named setting is finite and > 0.
 pub fn validate_positive(name: &str, x: f64) -> Result<()> {
     if x.is_finite() && x > 0.0 {
@@ -332,22 +353,7 @@ impl Simulation {
     /// the next step like the inputs.
     pub fn set_deformation(&mut self, deformation: Option<Deformation>) -> Result<()> {
         if let Some(d) = &deformation {
-            let n = self.lattice.panels.len();
-            if d.displacement.len() != n || d.velocity.len() != n {
-                return Err(Error::Value(format!(
-                    "the deformation gives {} displacements and {} velocities for {n} panels",
-                    d.displacement.len(),
-                    d.velocity.len()
-                )));
-            }
-            if d.displacement
-                .iter()
-                .chain(&d.velocity)
-                .flatten()
-                .any(|v| !v.iter().all(|x| x.is_finite()))
-            {
-                return Err(Error::Value("the deformation is not finite".into()));
-            }
+            check_deformation(&self.lattice, d)?;
         }
         self.deformation = deformation;
         Ok(())
@@ -434,6 +440,101 @@ impl Simulation {
     /// Number of wake vortex rings currently held.
     pub fn wake_panels(&self) -> usize {
         self.wake.rings()
+    }
+
+    /// Checks a simulation that comes from outside (a deserialised FMU state) before
+    /// anything indexes into it: settings and inputs as [`Simulation::new`] and
+    /// [`Simulation::set_inputs`] check them, every per-panel, per-strip and
+    /// per-control list of the right length and finite, the rings exactly those the
+    /// lattice, deflections and trailing-edge offset give (with a deformation, their
+    /// layout), and the wake laid out as [`Wake::new`] lays it for this lattice. A
+    /// state this library serialised passes; a forged or damaged one is an
+    /// `Error::Value` naming what does not fit, never a panic or NaN later.
+    pub fn check_restored(&self) -> Result<()> {
+        let bad = |what: String| {
+            Err(Error::Value(format!(
+                "inconsistent simulation state: {what}"
+            )))
+        };
+        let fresh = Simulation::new(self.lattice.clone(), self.settings.clone())?;
+        validate_inputs(&self.lattice, &self.inputs)?;
+        if let Some(d) = &self.deformation {
+            check_deformation(&self.lattice, d)?;
+        }
+        let (n, n_controls) = (self.lattice.panels.len(), self.lattice.controls.len());
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        for (name, v) in [
+            ("deflections", &self.deflections),
+            ("ring deflections", &self.ring_deflections),
+        ] {
+            if v.len() != n_controls || !finite(v) {
+                return bad(format!("{name} {v:?} for {n_controls} controls"));
+            }
+        }
+        for (name, v) in [
+            ("ring strengths", &self.gamma),
+            ("sigma", &self.sigma),
+            ("delta_cp", &self.delta_cp),
+        ] {
+            if !(v.is_empty() || v.len() == n) || !finite(v) {
+                return bad(format!("{} {name} for {n} panels", v.len()));
+            }
+        }
+        if self.started && (self.gamma.len() != n || self.sigma.len() != n) {
+            return bad("a started simulation without ring strengths".into());
+        }
+        let p = &self.placement;
+        if !(self.time.is_finite()
+            && p.r0.iter().chain(p.a_v.iter()).all(|x| x.is_finite())
+            && p.r_ref == self.lattice.reference.point
+            && self
+                .te_offset
+                .is_none_or(|o| o.iter().all(|x| x.is_finite())))
+        {
+            return bad("time, position, attitude or trailing-edge offset".into());
+        }
+        let Some(rings) = &self.rings else {
+            return bad("no vortex rings".into());
+        };
+        let corners = (0..n)
+            .map(|i| kinematics::deflected_corners(&self.lattice, i, &self.ring_deflections))
+            .collect();
+        let expected = Rings::new(
+            &self.lattice,
+            corners,
+            self.te_offset.unwrap_or_else(Vec3::zeros),
+        )?;
+        let same = if self.deformation.is_some() {
+            // built with the displacements of their time: check the layout only
+            rings.upstream == expected.upstream
+                && rings.te_panel == expected.te_panel
+                && [rings.corners.len(), rings.colloc.len(), rings.normal.len()]
+                    .iter()
+                    .chain(&[rings.area.len(), rings.eps.len(), rings.panel_corners.len()])
+                    .all(|&l| l == n)
+                && rings
+                    .corners
+                    .iter()
+                    .chain(&rings.panel_corners)
+                    .flatten()
+                    .chain(&rings.colloc)
+                    .chain(&rings.normal)
+                    .all(|v| v.iter().all(|x| x.is_finite()))
+                && finite(&rings.area)
+                && finite(&rings.eps)
+        } else {
+            *rings == expected
+        };
+        if !same {
+            return bad("the vortex rings are not those of this aircraft".into());
+        }
+        self.wake
+            .check_like(&fresh.wake, self.settings.max_wake_rows)
+            .or_else(|e| bad(format!("wake: {e}")))?;
+        if self.started {
+            check_finite(&self.loads)?;
+        }
+        Ok(())
     }
 
     fn advance(&mut self, dt: f64) -> Result<()> {
@@ -524,7 +625,7 @@ impl Simulation {
         } else {
             let rows =
                 (STEADY_START_SPANS * self.lattice.reference.span / (flight.airspeed * dt)).ceil();
-            if !(rows <= MAX_WAKE_ROWS as f64) {
+            if rows.is_nan() || rows > MAX_WAKE_ROWS as f64 {
                 return Err(Error::Value(format!(
                     "a steady start with max_wake_rows = 0 (unlimited) lays a wake of \
                      {STEADY_START_SPANS} spans in rows of V dt: {rows:e} rows at dt = {dt:e} s, \

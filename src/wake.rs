@@ -53,6 +53,45 @@ impl Wake {
         }
     }
 
+    /// Checks a deserialised wake against `fresh`, the empty wake [`Wake::new`] gives
+    /// for the same trailing edge: the same vertex sharing and cores, every vertex
+    /// row and strength row of the right length and finite, one strength row between
+    /// each two vertex rows, at most `max_rows` ring rows (0 = unlimited).
+    pub fn check_like(&self, fresh: &Wake, max_rows: usize) -> Result<(), String> {
+        if self.strip_vertices != fresh.strip_vertices
+            || self.n_vertices != fresh.n_vertices
+            || self.eps != fresh.eps
+        {
+            return Err("its layout is not that of this aircraft's trailing edge".into());
+        }
+        if self.rows.len() != self.gamma.len() + 1
+            && !(self.rows.is_empty() && self.gamma.is_empty())
+        {
+            return Err(format!(
+                "{} vertex rows for {} ring rows",
+                self.rows.len(),
+                self.gamma.len()
+            ));
+        }
+        if max_rows > 0 && self.gamma.len() > max_rows {
+            return Err(format!(
+                "{} ring rows, max_wake_rows is {max_rows}",
+                self.gamma.len()
+            ));
+        }
+        let n_strips = self.strip_vertices.len();
+        if self.rows.iter().any(|r| {
+            r.len() != self.n_vertices || !r.iter().all(|v| v.iter().all(|x| x.is_finite()))
+        }) || self
+            .gamma
+            .iter()
+            .any(|g| g.len() != n_strips || !g.iter().all(|x| x.is_finite()))
+        {
+            return Err("a row of the wrong length or with non-finite numbers".into());
+        }
+        Ok(())
+    }
+
     /// Number of wake rings.
     pub fn rings(&self) -> usize {
         self.gamma.len() * self.strip_vertices.len()

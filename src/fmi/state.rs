@@ -84,6 +84,7 @@ impl Snapshot {
             if sim.lattice() != &model.lattice {
                 return Err("the state's lattice is not this aircraft's".into());
             }
+            sim.check_restored().map_err(|e| e.to_string())?;
         }
         Ok(())
     }
