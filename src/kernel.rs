@@ -219,3 +219,210 @@ impl SegmentSet {
         Segments::from_list(&list)
     }
 }
+
+/// Segments in structure-of-arrays form for the vectorised sum ([`Field::induced`]):
+/// end points, strength / (4 pi), length and core length `eps` per segment, in the
+/// order they were pushed. Zero-length and zero-strength segments are not stored
+/// (they induce nothing).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Field {
+    ax: Vec<f64>,
+    ay: Vec<f64>,
+    az: Vec<f64>,
+    bx: Vec<f64>,
+    by: Vec<f64>,
+    bz: Vec<f64>,
+    g: Vec<f64>,
+    len: Vec<f64>,
+    eps: Vec<f64>,
+}
+
+/// Target points evaluated together, one per SIMD lane.
+const LANES: usize = 4;
+
+impl Field {
+    pub fn with_capacity(n: usize) -> Field {
+        let v = || Vec::with_capacity(n);
+        Field {
+            ax: v(),
+            ay: v(),
+            az: v(),
+            bx: v(),
+            by: v(),
+            bz: v(),
+            g: v(),
+            len: v(),
+            eps: v(),
+        }
+    }
+
+    /// Adds the segment `a -> b` of strength `gamma` and core length `eps` (its core
+    /// is `k * eps` with the k of the evaluation).
+    pub fn push(&mut self, a: &Vec3, b: &Vec3, gamma: f64, eps: f64) {
+        let len = (b - a).norm();
+        if gamma == 0.0 || len == 0.0 {
+            return;
+        }
+        self.ax.push(a.x);
+        self.ay.push(a.y);
+        self.az.push(a.z);
+        self.bx.push(b.x);
+        self.by.push(b.y);
+        self.bz.push(b.z);
+        self.g.push(gamma / FOUR_PI);
+        self.len.push(len);
+        self.eps.push(eps);
+    }
+
+    /// The segments of `segments` with every vertex mapped by `f` (a change of frame).
+    pub fn from_segments(segments: &Segments, f: impl Fn(&Vec3) -> Vec3) -> Field {
+        let v: Vec<Vec3> = segments.vertices.iter().map(f).collect();
+        let mut out = Field::with_capacity(segments.len());
+        for e in &segments.edges {
+            out.push(&v[e.a], &v[e.b], e.gamma, e.eps);
+        }
+        out
+    }
+
+    pub fn len(&self) -> usize {
+        self.g.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.g.is_empty()
+    }
+
+    /// Velocities induced at all `points`, cores `k * eps`: the same law as
+    /// [`segment`] (cut-off included), each point's sum over the segments in their
+    /// stored order, so the result does not depend on the thread count.
+    pub fn induced(&self, points: &[Vec3], k: f64) -> Vec<Vec3> {
+        let mut out = vec![Vec3::zeros(); points.len()];
+        if self.is_empty() {
+            return out;
+        }
+        let core: Vec<f64> = self
+            .len
+            .iter()
+            .zip(&self.eps)
+            .map(|(l, e)| k * e * l)
+            .collect();
+        out.par_chunks_mut(16 * LANES)
+            .zip(points.par_chunks(16 * LANES))
+            .for_each(|(o, p)| {
+                for (o, p) in o.chunks_mut(LANES).zip(p.chunks(LANES)) {
+                    let mut px = [0.0; LANES];
+                    let mut py = [0.0; LANES];
+                    let mut pz = [0.0; LANES];
+                    for (l, q) in p.iter().enumerate() {
+                        px[l] = q.x;
+                        py[l] = q.y;
+                        pz[l] = q.z;
+                    }
+                    let v = self.lanes(&px, &py, &pz, &core, 0..self.len(), k == 0.0);
+                    for (l, o) in o.iter_mut().enumerate() {
+                        *o = Vec3::new(v[0][l], v[1][l], v[2][l]);
+                    }
+                }
+            });
+        out
+    }
+
+    /// Sum over the segments `range` at `LANES` points (dispatches to an AVX2 build
+    /// of the same code where the processor has it; same operations, same result).
+    fn lanes(
+        &self,
+        px: &[f64; LANES],
+        py: &[f64; LANES],
+        pz: &[f64; LANES],
+        core: &[f64],
+        range: std::ops::Range<usize>,
+        no_core: bool,
+    ) -> [[f64; LANES]; 3] {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the processor supports AVX2 (checked just above).
+                return unsafe { self.lanes_avx2(px, py, pz, core, range, no_core) };
+            }
+        }
+        self.lanes_generic(px, py, pz, core, range, no_core)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn lanes_avx2(
+        &self,
+        px: &[f64; LANES],
+        py: &[f64; LANES],
+        pz: &[f64; LANES],
+        core: &[f64],
+        range: std::ops::Range<usize>,
+        no_core: bool,
+    ) -> [[f64; LANES]; 3] {
+        self.lanes_generic(px, py, pz, core, range, no_core)
+    }
+
+    #[inline(always)]
+    fn lanes_generic(
+        &self,
+        px: &[f64; LANES],
+        py: &[f64; LANES],
+        pz: &[f64; LANES],
+        core: &[f64],
+        range: std::ops::Range<usize>,
+        no_core: bool,
+    ) -> [[f64; LANES]; 3] {
+        let mut acc = [[0.0; LANES]; 3];
+        for j in range {
+            let (ax, ay, az) = (self.ax[j], self.ay[j], self.az[j]);
+            let (bx, by, bz) = (self.bx[j], self.by[j], self.bz[j]);
+            let (rx, ry, rz) = (bx - ax, by - ay, bz - az);
+            let (g, len, c) = (self.g[j], self.len[j], core[j]);
+            for l in 0..LANES {
+                let (x1, y1, z1) = (px[l] - ax, py[l] - ay, pz[l] - az);
+                let (x2, y2, z2) = (px[l] - bx, py[l] - by, pz[l] - bz);
+                let cx = y1 * z2 - z1 * y2;
+                let cy = z1 * x2 - x1 * z2;
+                let cz = x1 * y2 - y1 * x2;
+                let c2 = cx * cx + cy * cy + cz * cz;
+                let n1 = (x1 * x1 + y1 * y1 + z1 * z1).sqrt();
+                let n2 = (x2 * x2 + y2 * y2 + z2 * z2).sqrt();
+                let cn = c2.sqrt();
+                let d = if no_core { c2 } else { (cn + c) * (cn + c) };
+                let t = (rx * x1 + ry * y1 + rz * z1) * n2 - (rx * x2 + ry * y2 + rz * z2) * n1;
+                let s = g * t / (n1 * n2 * d);
+                let valid = n1 >= CUTOFF && n2 >= CUTOFF && cn >= CUTOFF * len;
+                let s = if valid { s } else { 0.0 };
+                acc[0][l] += cx * s;
+                acc[1][l] += cy * s;
+                acc[2][l] += cz * s;
+            }
+        }
+        acc
+    }
+}
+
+/// Induced-velocity sources in one of the two evaluations: the indexed direct sum
+/// ([`induced`], the reference) or the vectorised [`Field`].
+#[derive(Debug, Clone)]
+pub enum Sources {
+    Direct(Segments),
+    Fast(Field),
+}
+
+impl Sources {
+    pub fn is_empty(&self) -> bool {
+        match self {
+            Sources::Direct(s) => s.is_empty(),
+            Sources::Fast(f) => f.is_empty(),
+        }
+    }
+
+    /// Velocities induced at `points`, cores `k * eps`.
+    pub fn induced(&self, points: &[Vec3], k: f64) -> Vec<Vec3> {
+        match self {
+            Sources::Direct(s) => induced(points, s, k),
+            Sources::Fast(f) => f.induced(points, k),
+        }
+    }
+}

@@ -13,7 +13,7 @@
 
 use crate::error::{Error, Result};
 use crate::influence::{self, Rings};
-use crate::kernel::{self, Segments};
+use crate::kernel::{Field, Segments, Sources};
 use crate::kinematics::{self, body_to_earth, Deformation, FlightCondition, Placement};
 use crate::lattice::Lattice;
 use crate::loads::{self, PanelLoads};
@@ -22,6 +22,7 @@ use crate::wake::Wake;
 use crate::Vec3;
 use nalgebra::{Dyn, Matrix3, LU};
 use serde::{Deserialize, Serialize};
+use std::time::{Duration, Instant};
 
 /// Solver settings (FMU parameters).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -221,6 +222,39 @@ pub struct Simulation {
     wake: Wake,
     loads: Loads,
     delta_cp: Vec<f64>,
+    #[serde(skip)]
+    timings: StepTimings,
+    #[serde(skip)]
+    evaluation: Evaluation,
+}
+
+/// How induced velocities are summed: `Fast` (the default) or `Direct`, the
+/// straightforward sum over every segment kept as the reference the fast path is
+/// checked against (tests, `make bench`). Not part of the state.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Evaluation {
+    #[default]
+    Fast,
+    Direct,
+}
+
+/// Wall-clock time spent in the parts of [`Simulation::step`] since the simulation
+/// was built or [`Simulation::reset_timings`] was called (the `make bench` cost
+/// breakdown; not part of the state).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StepTimings {
+    /// Rings, influence matrix and its factorisation.
+    pub influence: Duration,
+    /// Right-hand side (without the wake inwash) and the triangular solves.
+    pub solve: Duration,
+    /// Velocity the wake induces at the collocation and load points.
+    pub wake_inwash: Duration,
+    /// Wake vertex velocities, convection and shedding.
+    pub wake_convection: Duration,
+    /// Wing-induced velocity at the load points and the load sums.
+    pub loads: Duration,
+    /// Number of steps timed.
+    pub steps: usize,
 }
 
 /// Induced velocity at a wake vertex above this multiple of the airspeed means the
@@ -295,6 +329,8 @@ impl Simulation {
             wake,
             loads: Loads::default(),
             delta_cp: Vec::new(),
+            timings: StepTimings::default(),
+            evaluation: Evaluation::default(),
             lattice,
         })
     }
@@ -357,9 +393,12 @@ impl Simulation {
         } else {
             // Impulsive start: no wake yet; the rings close at the trailing edge
             // (the starting vortex), hence the large first lift (thesis Fig. 4.4).
-            let rhs = self.rhs(&Segments::default(), None);
+            let zeros = vec![Vec3::zeros(); self.rings().len()];
+            let rhs = self.rhs(&zeros, None);
             self.gamma = influence::solve(self.lu.as_ref().expect("factored"), &rhs)?;
-            let p = self.panel_loads_with(&flight, &Segments::default(), None, None)?;
+            let points = loads::load_points(self.rings());
+            let zeros = vec![Vec3::zeros(); points.len()];
+            let p = self.panel_loads_with(&flight, &points, &zeros, None, None)?;
             self.loads = p.loads;
             self.delta_cp = p.delta_cp;
         }
@@ -417,6 +456,19 @@ impl Simulation {
     pub fn time(&self) -> f64 {
         self.time
     }
+    /// Time spent per part of `step` (see [`StepTimings`]).
+    pub fn timings(&self) -> &StepTimings {
+        &self.timings
+    }
+    /// Selects the summation of induced velocities (results agree within the
+    /// fast path's error bound, see docs/performance.md).
+    pub fn set_evaluation(&mut self, evaluation: Evaluation) {
+        self.evaluation = evaluation;
+    }
+    /// Restarts the accumulation of [`Simulation::timings`].
+    pub fn reset_timings(&mut self) {
+        self.timings = StepTimings::default();
+    }
     /// Number of wake vortex rings currently held.
     pub fn wake_panels(&self) -> usize {
         self.wake.rings()
@@ -424,6 +476,7 @@ impl Simulation {
 
     fn advance(&mut self, dt: f64) -> Result<()> {
         let flight = FlightCondition::of(&self.inputs)?;
+        let clock = Instant::now();
         self.ensure_factored()?;
         let first = self.te_offset.is_none();
         let steady_start = self.settings.steady_start && self.deformation.is_none();
@@ -437,11 +490,15 @@ impl Simulation {
                 self.wake.shed(row, Vec::new(), 0);
             }
         }
+        self.timings.influence += clock.elapsed();
         // 1. convect the wake with the velocities at t_n
+        let clock = Instant::now();
         if !self.wake.is_empty() {
-            let v = self.wake_velocities(&flight)?;
+            let v = self.wake_velocities(&flight, &self.wake_sources())?;
             self.wake.convect(&v, dt);
         }
+        self.timings.wake_convection += clock.elapsed();
+        let clock = Instant::now();
         if first && !steady_start {
             self.fix_te_offset(dt, &flight)?;
         }
@@ -462,7 +519,9 @@ impl Simulation {
         if self.deformation.is_some() || self.ring_deflections != self.deflections {
             self.build_rings()?;
         }
+        self.timings.influence += clock.elapsed();
         // 3. shed
+        let clock = Instant::now();
         let g_te: Vec<f64> = self
             .rings()
             .te_panel
@@ -471,11 +530,20 @@ impl Simulation {
             .collect();
         let row0 = self.te_row();
         self.wake.shed(row0, g_te, self.settings.max_wake_rows);
+        self.timings.wake_convection += clock.elapsed();
         // 4. solve
-        let wake_segments = self.wake.segments();
-        let rhs = self.rhs(&wake_segments, Some(&delta_dot));
+        let clock = Instant::now();
+        let wake_segments = self.wake_sources();
+        let vw_colloc = self.wake_induced(&self.rings().colloc, &wake_segments);
+        let points = loads::load_points(self.rings());
+        let vw_loads = self.wake_induced(&points, &wake_segments);
+        self.timings.wake_inwash += clock.elapsed();
+        let clock = Instant::now();
+        let rhs = self.rhs(&vw_colloc, Some(&delta_dot));
         self.gamma = influence::solve(self.lu.as_ref().expect("factored"), &rhs)?;
+        self.timings.solve += clock.elapsed();
         // 5. loads
+        let clock = Instant::now();
         let sigma = loads::sigma(self.rings(), &self.gamma);
         let dsigma: Vec<f64> = sigma
             .iter()
@@ -483,9 +551,12 @@ impl Simulation {
             .map(|(a, b)| (a - b) / dt)
             .collect();
         self.sigma = sigma;
-        let p = self.panel_loads_with(&flight, &wake_segments, Some(&dsigma), Some(&delta_dot))?;
+        let p =
+            self.panel_loads_with(&flight, &points, &vw_loads, Some(&dsigma), Some(&delta_dot))?;
         self.loads = p.loads;
         self.delta_cp = p.delta_cp;
+        self.timings.loads += clock.elapsed();
+        self.timings.steps += 1;
         Ok(())
     }
 
@@ -531,7 +602,7 @@ impl Simulation {
         let mut m = influence::matrix(rings);
         influence::add_wake_columns(&mut m, rings, &strip_wakes, self.settings.k_wake);
         let lu = influence::factor(m)?;
-        let rhs = self.rhs(&Segments::default(), None);
+        let rhs = self.rhs(&vec![Vec3::zeros(); self.rings().len()], None);
         self.gamma = influence::solve(&lu, &rhs)?;
         let g_te: Vec<f64> = self
             .rings()
@@ -614,22 +685,39 @@ impl Simulation {
         v
     }
 
+    /// The wake's segments (earth frame) in the selected evaluation.
+    fn wake_sources(&self) -> Sources {
+        match self.evaluation {
+            Evaluation::Direct => Sources::Direct(self.wake.segments()),
+            Evaluation::Fast => Sources::Fast(self.wake.field()),
+        }
+    }
+
+    /// The wing's segments with the current strengths, vertices mapped by `f`.
+    fn wing_sources(&self, f: impl Fn(&Vec3) -> Vec3) -> Sources {
+        let segments = self.rings().segments(&self.gamma);
+        match self.evaluation {
+            Evaluation::Direct => Sources::Direct(segments.map(f)),
+            Evaluation::Fast => Sources::Fast(Field::from_segments(&segments, f)),
+        }
+    }
+
     /// Velocity (G) induced by the wake segments (earth frame) at aircraft points.
-    fn wake_induced(&self, points: &[Vec3], wake: &Segments) -> Vec<Vec3> {
+    fn wake_induced(&self, points: &[Vec3], wake: &Sources) -> Vec<Vec3> {
         if wake.is_empty() {
             return vec![Vec3::zeros(); points.len()];
         }
         let pe: Vec<Vec3> = points.iter().map(|p| self.placement.to_earth(p)).collect();
-        kernel::induced(&pe, wake, self.settings.k_wake)
+        wake.induced(&pe, self.settings.k_wake)
             .iter()
             .map(|v| self.placement.vec_to_g(v))
             .collect()
     }
 
-    /// Right-hand side (Eq. 3.14): -(v_air + v_wake) . n at every collocation point.
-    fn rhs(&self, wake: &Segments, delta_dot: Option<&[f64]>) -> Vec<f64> {
+    /// Right-hand side (Eq. 3.14): -(v_air + v_wake) . n at every collocation point,
+    /// `vw` the wake-induced velocity there.
+    fn rhs(&self, vw: &[Vec3], delta_dot: Option<&[f64]>) -> Vec<f64> {
         let rings = self.rings();
-        let vw = self.wake_induced(&rings.colloc, wake);
         (0..rings.len())
             .map(|i| {
                 let v =
@@ -639,18 +727,18 @@ impl Simulation {
             .collect()
     }
 
-    /// Loads (Eq. 3.15-3.20) with the local velocity at the load points.
+    /// Loads (Eq. 3.15-3.20) with the local velocity at the load `points`, `vw` the
+    /// wake-induced velocity there.
     fn panel_loads_with(
         &self,
         flight: &FlightCondition,
-        wake: &Segments,
+        points: &[Vec3],
+        vw: &[Vec3],
         dsigma: Option<&[f64]>,
         delta_dot: Option<&[f64]>,
     ) -> Result<PanelLoads> {
         let rings = self.rings();
-        let points = loads::load_points(rings);
-        let wing = kernel::induced(&points, &rings.segments(&self.gamma), 0.0);
-        let vw = self.wake_induced(&points, wake);
+        let wing = self.wing_sources(|p| *p).induced(points, 0.0);
         const ST: [(f64, f64); 3] = [(0.25, 0.5), (0.75, 1.0), (0.75, 0.0)];
         let velocity: Vec<Vec3> = points
             .iter()
@@ -673,18 +761,16 @@ impl Simulation {
     }
 
     /// Velocities (earth frame) of the wake vertices at the current time.
-    fn wake_velocities(&self, flight: &FlightCondition) -> Result<Vec<Vec3>> {
+    fn wake_velocities(&self, flight: &FlightCondition, wake: &Sources) -> Result<Vec<Vec3>> {
         let points = self.wake.vertices();
         let wind = Vec3::from(self.inputs.wind_ned);
         if !self.settings.free_wake {
             return Ok(vec![wind; points.len()]);
         }
-        let wing = self
-            .rings()
-            .segments(&self.gamma)
-            .map(|p| self.placement.to_earth(p));
-        let vwing = kernel::induced(&points, &wing, self.settings.k_wing);
-        let vwake = kernel::induced(&points, &self.wake.segments(), self.settings.k_wake);
+        let vwing = self
+            .wing_sources(|p| self.placement.to_earth(p))
+            .induced(&points, self.settings.k_wing);
+        let vwake = wake.induced(&points, self.settings.k_wake);
         let limit = WAKE_BLOWUP * flight.airspeed;
         let mut out = Vec::with_capacity(points.len());
         for (a, b) in vwing.iter().zip(&vwake) {

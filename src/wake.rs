@@ -5,7 +5,7 @@
 //! (Kelvin, Eq. 2.29). Adjacent strips share their wake vertices where their
 //! trailing-edge corners coincide (and move alike), so the sheet has no gaps.
 
-use crate::kernel::{SegmentSet, Segments};
+use crate::kernel::{Field, SegmentSet, Segments};
 use crate::Vec3;
 use serde::{Deserialize, Serialize};
 use std::collections::{HashMap, VecDeque};
@@ -151,5 +151,40 @@ impl Wake {
             }
         }
         set.finish()
+    }
+
+    /// The same segments as [`Wake::segments`] (net strengths of shared edges,
+    /// larger core), built straight from the sheet's row/strip structure: on vertex
+    /// row k the spanwise edge of strip s carries G(k, s) - G(k-1, s); between rows k
+    /// and k+1 the streamwise edge at a vertex carries the strengths of the strips
+    /// whose side b it is minus those whose side a it is.
+    pub fn field(&self) -> Field {
+        let n_rows = self.gamma.len();
+        let mut out = Field::with_capacity(self.rows.len() * (self.eps.len() + self.n_vertices));
+        let mut net = vec![0.0; self.n_vertices];
+        let mut eps = vec![0.0f64; self.n_vertices];
+        for (k, row) in self.rows.iter().enumerate() {
+            for (s, [a, b]) in self.strip_vertices.iter().enumerate() {
+                let here = if k < n_rows { self.gamma[k][s] } else { 0.0 };
+                let ahead = if k > 0 { self.gamma[k - 1][s] } else { 0.0 };
+                out.push(&row[*a], &row[*b], here - ahead, self.eps[s]);
+            }
+            if k < n_rows {
+                net.iter_mut().for_each(|g| *g = 0.0);
+                eps.iter_mut().for_each(|e| *e = 0.0);
+                for (s, [a, b]) in self.strip_vertices.iter().enumerate() {
+                    let g = self.gamma[k][s];
+                    net[*b] += g;
+                    net[*a] -= g;
+                    eps[*a] = eps[*a].max(self.eps[s]);
+                    eps[*b] = eps[*b].max(self.eps[s]);
+                }
+                let next = &self.rows[k + 1];
+                for v in 0..self.n_vertices {
+                    out.push(&row[v], &next[v], net[v], eps[v]);
+                }
+            }
+        }
+        out
     }
 }

@@ -1,0 +1,345 @@
+//! `make bench`: per-step time and cost breakdown of `Simulation::step` (the
+//! function the FMU's doStep calls) for the four cases of issue 5. Figures, not
+//! timed tests: see docs/performance.md for the recorded results.
+
+use clap::Parser;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+use uvlm::geometry::Aircraft;
+use uvlm::lattice::Lattice;
+use uvlm::simulation::{Evaluation, Inputs, Loads, Settings, Simulation, StepTimings};
+
+#[derive(Parser)]
+#[command(about = "UVLM step benchmarks (issue 5)")]
+struct Args {
+    /// Cases to run (1 = AR 4 wing, 2 = transport, 3 = transport with moving
+    /// controls, 4 = wake-size sweep).
+    #[arg(long, value_delimiter = ',', default_values_t = [1, 2, 3, 4])]
+    cases: Vec<u32>,
+    /// Scales every step count (0.1 for a quick look).
+    #[arg(long, default_value_t = 1.0)]
+    scale: f64,
+    /// Steps of the direct-sum reference run on the transport (the baseline).
+    #[arg(long, default_value_t = 5)]
+    reference_steps: usize,
+    /// Aircraft folder.
+    #[arg(long, default_value = "aircraft")]
+    aircraft: PathBuf,
+}
+
+fn lattice(dir: &Path, name: &str) -> Lattice {
+    let path = dir.join(format!("{name}.toml"));
+    Aircraft::from_file(&path)
+        .and_then(|a| a.lattice())
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+fn flight(speed: f64, alpha_deg: f64, n_controls: usize) -> Inputs {
+    let a = alpha_deg.to_radians();
+    let mut i = Inputs::at_rest(n_controls);
+    i.velocity = [speed * a.cos(), 0.0, speed * a.sin()];
+    i.attitude = [0.0, a, 0.0];
+    i
+}
+
+/// Resident set size [MiB] of this process.
+fn rss_mib() -> f64 {
+    let statm = std::fs::read_to_string("/proc/self/statm").unwrap_or_default();
+    let pages: f64 = statm
+        .split_whitespace()
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0.0);
+    pages * 4096.0 / (1024.0 * 1024.0)
+}
+
+struct Run {
+    per_step: Vec<Duration>,
+    timings: StepTimings,
+    loads: Vec<Loads>,
+    wake_panels: usize,
+    rss: (f64, f64),
+    sim: Simulation,
+}
+
+fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e3
+}
+
+fn mean_ms(d: &[Duration]) -> f64 {
+    d.iter().map(|x| ms(*x)).sum::<f64>() / d.len().max(1) as f64
+}
+
+/// Runs `steps` steps of `dt`; `inputs(k)` gives the inputs of step k.
+fn run(
+    lattice: Lattice,
+    settings: Settings,
+    evaluation: Evaluation,
+    steps: usize,
+    dt: f64,
+    inputs: impl Fn(usize) -> Inputs,
+) -> Run {
+    let mut sim = Simulation::new(lattice, settings).expect("settings");
+    sim.set_evaluation(evaluation);
+    sim.set_inputs(&inputs(0)).expect("inputs");
+    sim.initialize().expect("initialize");
+    sim.reset_timings();
+    let mut per_step = Vec::with_capacity(steps);
+    let mut loads = Vec::with_capacity(steps);
+    let mut rss = (0.0, 0.0);
+    for k in 1..=steps {
+        sim.set_inputs(&inputs(k)).expect("inputs");
+        let t = Instant::now();
+        loads.push(sim.step(dt).expect("step"));
+        per_step.push(t.elapsed());
+        if k == steps / 2 {
+            rss.0 = rss_mib();
+        }
+    }
+    rss.1 = rss_mib();
+    Run {
+        per_step,
+        timings: *sim.timings(),
+        loads,
+        wake_panels: sim.wake_panels(),
+        rss,
+        sim,
+    }
+}
+
+fn breakdown(t: &StepTimings) -> String {
+    let n = t.steps.max(1) as f64;
+    let f = |d: Duration| ms(d) / n;
+    format!(
+        "influence {:.3} | solve {:.3} | wake inwash {:.3} | wake convection {:.3} | loads {:.3} ms/step",
+        f(t.influence),
+        f(t.solve),
+        f(t.wake_inwash),
+        f(t.wake_convection),
+        f(t.loads)
+    )
+}
+
+fn report(label: &str, r: &Run) {
+    let n = r.per_step.len();
+    let tenth = (n / 10).max(1);
+    let early = mean_ms(&r.per_step[..tenth]);
+    let late = mean_ms(&r.per_step[n - tenth..]);
+    println!(
+        "{label}: {n} steps, {:.3} ms/step (first tenth {early:.3}, last tenth {late:.3}, ratio {:.3}), \
+         {} wake panels, RSS {:.1} -> {:.1} MiB",
+        mean_ms(&r.per_step),
+        late / early,
+        r.wake_panels,
+        r.rss.0,
+        r.rss.1
+    );
+    println!("    {}", breakdown(&r.timings));
+}
+
+/// Largest relative difference of the force and moment components, relative to
+/// the largest force resp. moment magnitude.
+fn loads_difference(a: &Loads, b: &Loads) -> f64 {
+    let rel = |x: &[f64; 3], y: &[f64; 3]| {
+        let scale = x.iter().map(|v| v.abs()).fold(0.0, f64::max).max(1e-300);
+        x.iter()
+            .zip(y)
+            .map(|(p, q)| (p - q).abs() / scale)
+            .fold(0.0, f64::max)
+    };
+    rel(&a.force, &b.force).max(rel(&a.moment, &b.moment))
+}
+
+/// Runs one more step from the state at the end of `r` with the fast and with the
+/// direct evaluation and prints the relative loads difference.
+fn check_against_direct(label: &str, r: &Run, dt: f64) {
+    let mut fast = r.sim.clone();
+    let mut direct = r.sim.clone();
+    direct.set_evaluation(Evaluation::Direct);
+    let t = Instant::now();
+    let a = fast.step(dt).expect("step");
+    let t_fast = t.elapsed();
+    let t = Instant::now();
+    let b = direct.step(dt).expect("step");
+    let t_direct = t.elapsed();
+    println!(
+        "    {label}: one step from the final state, fast {:.3} ms vs direct sum {:.3} ms \
+         (x{:.1}); loads differ by {:.2e} relative",
+        ms(t_fast),
+        ms(t_direct),
+        t_direct.as_secs_f64() / t_fast.as_secs_f64(),
+        loads_difference(&a, &b)
+    );
+}
+
+fn scaled(steps: usize, scale: f64) -> usize {
+    ((steps as f64 * scale).round() as usize).max(2)
+}
+
+fn main() {
+    let args = Args::parse();
+    println!(
+        "uvlm bench: {} threads, {}",
+        rayon::current_num_threads(),
+        std::fs::read_to_string("/proc/cpuinfo")
+            .ok()
+            .and_then(
+                |c| c.lines().find(|l| l.starts_with("model name")).map(|l| l
+                    .split(':')
+                    .nth(1)
+                    .unwrap_or("")
+                    .trim()
+                    .to_string())
+            )
+            .unwrap_or_default()
+    );
+    if args.cases.contains(&1) {
+        // Issue 5 case 1: flat rectangular AR 4 wing, 4 x 24 panels, alpha 5 deg,
+        // U dt / c = 1/16, 152 steps, impulsive start, unlimited wake.
+        let l = lattice(&args.aircraft, "rect_ar4");
+        let speed = 10.0;
+        let dt = l.reference.chord / (16.0 * speed);
+        let steps = scaled(152, args.scale);
+        for free_wake in [false, true] {
+            let settings = Settings {
+                free_wake,
+                steady_start: false,
+                max_wake_rows: 0,
+                ..Settings::default()
+            };
+            let r = run(l.clone(), settings, Evaluation::Fast, steps, dt, |_| {
+                flight(speed, 5.0, 0)
+            });
+            let label = if free_wake { "free" } else { "rigid" };
+            report(&format!("case 1 (AR 4, 4 x 24, {label} wake)"), &r);
+            println!(
+                "    case1_{label}_ms_per_step = {:.4}",
+                mean_ms(&r.per_step)
+            );
+        }
+    }
+    let transport = || lattice(&args.aircraft, "transport");
+    // 100 Hz; rows so that the wake reaches about ten spans at the nominal speed.
+    let dt = 0.01;
+    let speed = 40.0;
+    let rows_10_spans = |l: &Lattice| (10.0 * l.reference.span / (speed * dt)).ceil() as usize;
+    if args.cases.contains(&2) || args.cases.contains(&3) {
+        let l = transport();
+        let rows = rows_10_spans(&l);
+        let n_controls = l.controls.len();
+        let steps = scaled(2000, args.scale);
+        let mut case2_free = None;
+        for free_wake in [true, false] {
+            let settings = Settings {
+                free_wake,
+                max_wake_rows: rows,
+                ..Settings::default()
+            };
+            let label = if free_wake { "free" } else { "rigid" };
+            if args.cases.contains(&2) {
+                let r = run(
+                    l.clone(),
+                    settings.clone(),
+                    Evaluation::Fast,
+                    steps,
+                    dt,
+                    |_| flight(speed, 2.0, n_controls),
+                );
+                report(
+                    &format!(
+                        "case 2 (transport, {} panels, {label} wake, max_wake_rows {rows})",
+                        l.panels.len()
+                    ),
+                    &r,
+                );
+                let m = mean_ms(&r.per_step);
+                println!(
+                    "    case2_{label}_ms_per_step = {m:.4} (real-time factor at 100 Hz {:.1})",
+                    10.0 / m
+                );
+                check_against_direct(&format!("case 2 {label}"), &r, dt);
+                if free_wake {
+                    case2_free = Some(m);
+                    let reference = run(
+                        l.clone(),
+                        settings.clone(),
+                        Evaluation::Direct,
+                        args.reference_steps,
+                        dt,
+                        |_| flight(speed, 2.0, n_controls),
+                    );
+                    let base = mean_ms(&reference.per_step);
+                    let worst = reference
+                        .loads
+                        .iter()
+                        .zip(&r.loads)
+                        .map(|(a, b)| loads_difference(a, b))
+                        .fold(0.0, f64::max);
+                    println!(
+                        "    baseline (direct sum, first {} steps): {base:.3} ms/step ({}), \
+                         speed-up x{:.1}; loads over these steps differ by at most {worst:.2e} relative",
+                        args.reference_steps,
+                        breakdown(&reference.timings),
+                        base / m
+                    );
+                }
+            }
+            if args.cases.contains(&3) && free_wake {
+                // Every control moves every step: 2 deg amplitude, periods 0.5 .. 1 s.
+                let r = run(
+                    l.clone(),
+                    settings.clone(),
+                    Evaluation::Fast,
+                    steps,
+                    dt,
+                    |k| {
+                        let mut i = flight(speed, 2.0, n_controls);
+                        for (c, d) in i.deflections.iter_mut().enumerate() {
+                            let period = 0.5 + 0.5 * c as f64 / n_controls.max(1) as f64;
+                            *d = 2f64.to_radians()
+                                * (std::f64::consts::TAU * k as f64 * dt / period).sin();
+                        }
+                        i
+                    },
+                );
+                report(
+                    &format!("case 3 (transport, controls moving every step, {label} wake)"),
+                    &r,
+                );
+                let m = mean_ms(&r.per_step);
+                print!("    case3_ms_per_step = {m:.4}");
+                if let Some(c2) = case2_free {
+                    print!(" (x{:.2} case 2)", m / c2);
+                }
+                println!();
+                check_against_direct("case 3", &r, dt);
+            }
+        }
+    }
+    if args.cases.contains(&4) {
+        // Wake-size sweep: transport, free wake, steady start lays the full wake at
+        // once, so every step runs at the given size.
+        let l = transport();
+        let steps = scaled(50, args.scale.max(0.2));
+        println!("case 4 (transport, free wake, wake-size sweep):");
+        println!("    max_wake_rows  wake_panels  ms_per_step  wake_inwash  wake_convection");
+        for rows in [10, 25, 50, 100, 200, 400] {
+            let settings = Settings {
+                max_wake_rows: rows,
+                ..Settings::default()
+            };
+            let n_controls = l.controls.len();
+            let r = run(l.clone(), settings, Evaluation::Fast, steps, dt, |_| {
+                flight(speed, 2.0, n_controls)
+            });
+            let n = r.timings.steps.max(1) as f64;
+            println!(
+                "    {rows:>13}  {:>11}  {:>11.3}  {:>11.3}  {:>15.3}",
+                r.wake_panels,
+                mean_ms(&r.per_step),
+                ms(r.timings.wake_inwash) / n,
+                ms(r.timings.wake_convection) / n
+            );
+        }
+    }
+}
