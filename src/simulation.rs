@@ -419,7 +419,7 @@ impl Simulation {
             self.delta_cp = s.delta_cp;
         } else {
             // Impulsive start: no wake yet; the rings close at the trailing edge
-            // (the starting vortex), hence the large first lift (thesis Fig. 4.4).
+            // (the starting vortex); the circulatory loads at t = 0+ (see above).
             let zeros = vec![Vec3::zeros(); self.rings().len()];
             let rhs = self.rhs(&zeros, None);
             self.gamma = influence::solve(self.lu.as_ref().expect("factored"), &rhs)?;
