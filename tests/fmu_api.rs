@@ -726,3 +726,50 @@ fn a_failing_step_keeps_the_last_outputs_and_rollback_recovers() {
         FMI2_OK
     );
 }
+
+#[test]
+fn paraview_files_are_written_every_vtk_every_steps() {
+    let fmu = transport();
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("fmu-vtk");
+    let _ = std::fs::remove_dir_all(&dir);
+    let s = Slave::new(fmu);
+    assert_eq!(s.set_integer("max_wake_rows", WAKE_ROWS), FMI2_OK);
+    assert_eq!(s.set_integer("vtk_every", 2), FMI2_OK);
+    let vr = fmu.vr("vtk_dir");
+    // a folder that cannot be created (below a file) fails initialisation ...
+    let blocker = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("fmu-vtk-file");
+    std::fs::write(&blocker, "not a folder").unwrap();
+    let bad = CString::new(blocker.join("sub").to_str().unwrap()).unwrap();
+    let p = bad.as_ptr();
+    assert_eq!(unsafe { (fmu.api.set_string)(s.c, &vr, 1, &p) }, FMI2_OK);
+    assert_eq!(s.setup(0.0), FMI2_OK);
+    assert_eq!(s.enter_init(), FMI2_OK);
+    for (n, x) in initial_inputs(fmu) {
+        assert_eq!(s.set_real(&[n], &[x]), FMI2_OK);
+    }
+    assert_eq!(s.exit_init(), FMI2_ERROR);
+    s.expect_error("cannot create the VTK folder");
+    // ... and a good one can be given instead
+    let good = CString::new(dir.to_str().unwrap()).unwrap();
+    let p = good.as_ptr();
+    assert_eq!(unsafe { (fmu.api.set_string)(s.c, &vr, 1, &p) }, FMI2_OK);
+    assert_eq!(s.exit_init(), FMI2_OK, "{:?}", s.take_log());
+    run(&s, 0, 5, 0.0);
+    for step in [0, 2, 4] {
+        for part in ["lattice", "wake"] {
+            let f = dir.join(format!("{part}_{step:06}.vtp"));
+            assert!(f.is_file(), "{} missing", f.display());
+        }
+    }
+    for step in [1, 3, 5] {
+        assert!(!dir.join(format!("lattice_{step:06}.vtp")).exists());
+    }
+    let pvd = std::fs::read_to_string(dir.join("test.pvd")).unwrap();
+    assert_eq!(pvd.matches("<DataSet").count(), 6, "{pvd}");
+    // the lattice file holds one cell per panel
+    let lattice = std::fs::read_to_string(dir.join("lattice_000004.vtp")).unwrap();
+    assert!(lattice.contains(&format!(
+        "NumberOfPolys=\"{}\"",
+        fmu.model.lattice.panels.len()
+    )));
+}

@@ -50,6 +50,13 @@ fmi2SetFMUstate or fmi2FreeInstance).</li>
 <li>The flight state must move the aircraft forward through the air: an airspeed of zero
 or an air-relative velocity without a forward component (u_a &lt;= 0) is refused with
 fmi2Error and a message (at initialisation the instance stays correctable).</li>
+<li>ParaView output: with <code>vtk_dir</code> set, the FMU writes
+<code>lattice_NNNNNN.vtp</code> (Gamma and pressure jump per panel) and
+<code>wake_NNNNNN.vtp</code> (Gamma per ring) at initialisation (step 0) and after every
+<code>vtk_every</code>-th step, and a <code>&lt;instance name&gt;.pvd</code> collection that
+ParaView opens as a time series. Give each instance its own folder. A folder that cannot be
+created is an error of fmi2ExitInitializationMode; a failing write during the run is a
+warning (the step itself is valid).</li>
 <li>Misuse (a call in the wrong state, an unknown value reference, a value of the wrong type,
 a NaN or infinite value, a null pointer, a fixed parameter set after initialization) returns
 fmi2Error with a logged message and changes nothing.</li>

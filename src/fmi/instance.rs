@@ -11,13 +11,15 @@
 //! values.
 
 use super::logging::Log;
-use super::model::{aircraft_in_resources, path_from_uri, Model};
+use super::model::{aircraft_in_resources, model_identifier, path_from_uri, Model};
 use super::state::Snapshot;
 use super::types::*;
 use super::variables::{Causality, Type, Value};
 use crate::simulation::{Loads, Simulation};
+use crate::vtk;
 use std::collections::HashMap;
 use std::ffi::CString;
+use std::path::Path;
 
 /// States of the FMI 2.0 Co-Simulation state machine (standard 4.2.4). The step
 /// states `stepInProgress`, `stepFailed` and `stepCanceled` never occur: doStep
@@ -128,6 +130,11 @@ pub struct Instance {
     /// Inputs or parameters changed since the initial solution was computed.
     dirty: bool,
     time: f64,
+    /// Successful steps since initialisation (numbers the ParaView files).
+    steps: usize,
+    /// ParaView output (vtk_dir set) and its period in steps. Files are output,
+    /// not state: FMU states do not hold them.
+    vtk: Option<(vtk::Series, usize)>,
     /// C copies of String values handed out by fmi2GetString, per value reference;
     /// a pointer stays valid until that variable changes or the instance is freed.
     strings: HashMap<u32, CString>,
@@ -192,6 +199,8 @@ impl Instance {
             sim: None,
             dirty: true,
             time: 0.0,
+            steps: 0,
+            vtk: None,
             strings: HashMap::new(),
         }
     }
@@ -247,15 +256,20 @@ impl Instance {
 
     pub fn exit_initialization_mode(&mut self) -> Result<fmi2Status, String> {
         self.ensure_initial_solution()?;
-        self.phase = Phase::StepComplete;
-        let (_, vtk_dir, _) = self.model.table.settings(&self.values);
+        let (_, vtk_dir, vtk_every) = self.model.table.settings(&self.values);
+        self.vtk = None;
         if !vtk_dir.is_empty() {
-            self.log.warning(&format!(
-                "fmi2ExitInitializationMode: vtk_dir = '{vtk_dir}' is set, but this build has no \
-                 ParaView writer; no files are written"
-            ));
-            return Ok(FMI2_WARNING);
+            let stem = model_identifier(&self.log.instance_name());
+            let mut series = vtk::Series::new(Path::new(&vtk_dir), &stem)
+                .map_err(|e| format!("vtk_dir: {e}"))?;
+            if let Some(sim) = &self.sim {
+                series
+                    .write_simulation(0, sim)
+                    .map_err(|e| format!("vtk_dir: {e}"))?;
+            }
+            self.vtk = Some((series, vtk_every.max(1) as usize));
         }
+        self.phase = Phase::StepComplete;
         Ok(FMI2_OK)
     }
 
@@ -303,6 +317,8 @@ impl Instance {
         self.sim = None;
         self.dirty = true;
         self.time = 0.0;
+        self.steps = 0;
+        self.vtk = None;
         self.strings.clear();
         self.phase = Phase::Instantiated;
         FMI2_OK
@@ -470,7 +486,22 @@ impl Instance {
             Ok(loads) => {
                 table.publish(&mut self.values, &loads, sim.wake_panels());
                 self.time = t + h;
-                Ok(FMI2_OK)
+                self.steps += 1;
+                match &mut self.vtk {
+                    Some((series, every)) if self.steps.is_multiple_of(*every) => {
+                        match series.write_simulation(self.steps, sim) {
+                            Ok(()) => Ok(FMI2_OK),
+                            Err(e) => {
+                                self.log.warning(&format!(
+                                    "fmi2DoStep: the step succeeded, but the ParaView output \
+                                     failed: {e}"
+                                ));
+                                Ok(FMI2_WARNING)
+                            }
+                        }
+                    }
+                    _ => Ok(FMI2_OK),
+                }
             }
             Err(e) => {
                 self.phase = Phase::Error;
@@ -495,6 +526,7 @@ impl Instance {
             sim: self.sim.clone(),
             dirty: self.dirty,
             time: self.time,
+            steps: self.steps,
         }
     }
 
@@ -506,6 +538,7 @@ impl Instance {
         self.sim = s.sim.clone();
         self.dirty = s.dirty;
         self.time = s.time;
+        self.steps = s.steps;
         Ok(FMI2_OK)
     }
 }

@@ -105,6 +105,11 @@ impl Log {
         }
     }
 
+    /// The instance name given to fmi2Instantiate.
+    pub fn instance_name(&self) -> String {
+        self.instance.to_string_lossy().into_owned()
+    }
+
     pub fn error(&self, message: &str) {
         self.emit(FMI2_ERROR, Category::Error, message);
     }

@@ -36,6 +36,7 @@ pub struct Snapshot {
     pub sim: Option<Simulation>,
     pub dirty: bool,
     pub time: f64,
+    pub steps: usize,
 }
 
 /// What an `fmi2FMUstate` points to. `repr(C)` keeps the magic number at offset 0,
