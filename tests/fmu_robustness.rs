@@ -102,12 +102,21 @@ fn random_call_sequences_never_crash_or_publish_nan() {
     let mut rng = Rng(seed);
     let n_vars = fmu.model.table.variables.len() as u32;
     let max_wake_rows = fmu.vr("max_wake_rows");
+    let vtk_dir = fmu.vr("vtk_dir");
     let h = fmu.model.step_size;
+    let tmp = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let blocker = tmp.join("fuzz-vtk-file");
+    std::fs::write(&blocker, "a file, not a folder").unwrap();
+    let strings = [
+        std::ffi::CString::new("").unwrap(),
+        std::ffi::CString::new(tmp.join("fuzz-vtk").to_str().unwrap()).unwrap(),
+        std::ffi::CString::new(blocker.join("sub").to_str().unwrap()).unwrap(),
+    ];
     let mut s = fresh(fmu);
     let mut time = 0.0;
     let mut states: Vec<fmi2FMUstate> = Vec::new();
     let mut serialised: Vec<Vec<fmi2Byte>> = Vec::new();
-    let mut counts = [[0usize; 5]; 17];
+    let mut counts = [[0usize; 5]; 18];
     for call in 0..calls {
         if rng.below(2) == 0 {
             // Drive the life cycle forward, so that the random calls also meet
@@ -119,11 +128,11 @@ fn random_call_sequences_never_crash_or_publish_nan() {
             if st == FMI2_OK {
                 time += h;
             }
-            counts[16][st as usize] += 1;
+            counts[17][st as usize] += 1;
             check_call(&s, st, &format!("call {call}: progress step"));
             continue;
         }
-        let op = rng.below(16);
+        let op = rng.below(17);
         let vr = if rng.below(8) == 0 {
             n_vars + rng.below(3) as u32
         } else {
@@ -234,7 +243,19 @@ fn random_call_sequences_never_crash_or_publish_nan() {
                     let mut x = 0.0;
                     (fmu.api.get_real_status)(s.c, kind, &mut x)
                 }
-                _ => (fmu.api.set_debug_logging)(s.c, rng.below(2) as i32, 0, std::ptr::null()),
+                15 => (fmu.api.set_debug_logging)(s.c, rng.below(2) as i32, 0, std::ptr::null()),
+                _ => {
+                    // Strings: the ParaView folder (off, writable, below a file) or
+                    // a null pointer, on a random value reference.
+                    let choice = rng.below(4);
+                    let vr = if rng.below(4) == 0 { vr } else { vtk_dir };
+                    if choice == 3 {
+                        (fmu.api.set_string)(s.c, &vr, 1, &std::ptr::null())
+                    } else {
+                        let p = strings[choice].as_ptr();
+                        (fmu.api.set_string)(s.c, &vr, 1, &p)
+                    }
+                }
             }
         };
         counts[op][status as usize] += 1;
@@ -253,7 +274,7 @@ fn random_call_sequences_never_crash_or_publish_nan() {
     let ok = |ops: std::ops::RangeInclusive<usize>| ops.map(|o| counts[o][0]).sum::<usize>();
     eprintln!("status counts per operation: {counts:?}");
     assert!(
-        ok(8..=10) + ok(16..=16) >= calls / 20,
+        ok(8..=10) + ok(17..=17) >= calls / 20,
         "too few successful steps: {counts:?}"
     );
     assert!(
