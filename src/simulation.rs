@@ -13,7 +13,7 @@
 
 use crate::error::{Error, Result};
 use crate::influence::{self, Rings};
-use crate::kernel::{self, Segments};
+use crate::kernel::{Field, Segments, Sources};
 use crate::kinematics::{self, body_to_earth, Deformation, FlightCondition, Placement};
 use crate::lattice::Lattice;
 use crate::loads::{self, PanelLoads};
@@ -22,6 +22,7 @@ use crate::wake::Wake;
 use crate::Vec3;
 use nalgebra::{Dyn, Matrix3, LU};
 use serde::{Deserialize, Serialize};
+use std::time::{Duration, Instant};
 
 /// Solver settings (FMU parameters).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -145,6 +146,27 @@ pub fn validate_inputs(lattice: &Lattice, inputs: &Inputs) -> Result<()> {
     Ok(())
 }
 
+/// Checks that a deformation gives one finite displacement and velocity per panel.
+fn check_deformation(lattice: &Lattice, d: &Deformation) -> Result<()> {
+    let n = lattice.panels.len();
+    if d.displacement.len() != n || d.velocity.len() != n {
+        return Err(Error::Value(format!(
+            "the deformation gives {} displacements and {} velocities for {n} panels",
+            d.displacement.len(),
+            d.velocity.len()
+        )));
+    }
+    if d.displacement
+        .iter()
+        .chain(&d.velocity)
+        .flatten()
+        .any(|v| !v.iter().all(|x| x.is_finite()))
+    {
+        return Err(Error::Value("the deformation is not finite".into()));
+    }
+    Ok(())
+}
+
 /// Checks that a named setting is finite and > 0.
 pub fn validate_positive(name: &str, x: f64) -> Result<()> {
     if x.is_finite() && x > 0.0 {
@@ -221,6 +243,39 @@ pub struct Simulation {
     wake: Wake,
     loads: Loads,
     delta_cp: Vec<f64>,
+    #[serde(skip)]
+    timings: StepTimings,
+    #[serde(skip)]
+    evaluation: Evaluation,
+}
+
+/// How induced velocities are summed: `Fast` (the default) or `Direct`, the
+/// straightforward sum over every segment kept as the reference the fast path is
+/// checked against (tests, `make bench`). Not part of the state.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Evaluation {
+    #[default]
+    Fast,
+    Direct,
+}
+
+/// Wall-clock time spent in the parts of [`Simulation::step`] since the simulation
+/// was built or [`Simulation::reset_timings`] was called (the `make bench` cost
+/// breakdown; not part of the state).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StepTimings {
+    /// Rings, influence matrix and its factorisation.
+    pub influence: Duration,
+    /// Right-hand side (without the wake inwash) and the triangular solves.
+    pub solve: Duration,
+    /// Velocity the wake induces at the collocation and load points.
+    pub wake_inwash: Duration,
+    /// Wake vertex velocities, convection and shedding.
+    pub wake_convection: Duration,
+    /// Wing-induced velocity at the load points and the load sums.
+    pub loads: Duration,
+    /// Number of steps timed.
+    pub steps: usize,
 }
 
 /// Induced velocity at a wake vertex above this multiple of the airspeed means the
@@ -309,6 +364,8 @@ impl Simulation {
             wake,
             loads: Loads::default(),
             delta_cp: Vec::new(),
+            timings: StepTimings::default(),
+            evaluation: Evaluation::default(),
             lattice,
         })
     }
@@ -332,22 +389,7 @@ impl Simulation {
     /// the next step like the inputs.
     pub fn set_deformation(&mut self, deformation: Option<Deformation>) -> Result<()> {
         if let Some(d) = &deformation {
-            let n = self.lattice.panels.len();
-            if d.displacement.len() != n || d.velocity.len() != n {
-                return Err(Error::Value(format!(
-                    "the deformation gives {} displacements and {} velocities for {n} panels",
-                    d.displacement.len(),
-                    d.velocity.len()
-                )));
-            }
-            if d.displacement
-                .iter()
-                .chain(&d.velocity)
-                .flatten()
-                .any(|v| !v.iter().all(|x| x.is_finite()))
-            {
-                return Err(Error::Value("the deformation is not finite".into()));
-            }
+            check_deformation(&self.lattice, d)?;
         }
         self.deformation = deformation;
         Ok(())
@@ -378,9 +420,12 @@ impl Simulation {
         } else {
             // Impulsive start: no wake yet; the rings close at the trailing edge
             // (the starting vortex), hence the large first lift (thesis Fig. 4.4).
-            let rhs = self.rhs(&Segments::default(), None);
+            let zeros = vec![Vec3::zeros(); self.rings().len()];
+            let rhs = self.rhs(&zeros, None);
             self.gamma = influence::solve(self.lu.as_ref().expect("factored"), &rhs)?;
-            let p = self.panel_loads_with(&flight, &Segments::default(), None, None)?;
+            let points = loads::load_points(self.rings());
+            let zeros = vec![Vec3::zeros(); points.len()];
+            let p = self.panel_loads_with(&flight, &points, &zeros, None, None)?;
             self.loads = p.loads;
             self.delta_cp = p.delta_cp;
         }
@@ -438,95 +483,122 @@ impl Simulation {
     pub fn time(&self) -> f64 {
         self.time
     }
+    /// Time spent per part of `step` (see [`StepTimings`]).
+    pub fn timings(&self) -> &StepTimings {
+        &self.timings
+    }
+    /// Selects the summation of induced velocities (results agree within the
+    /// fast path's error bound, see docs/performance.md).
+    pub fn set_evaluation(&mut self, evaluation: Evaluation) {
+        self.evaluation = evaluation;
+    }
+    /// Restarts the accumulation of [`Simulation::timings`].
+    pub fn reset_timings(&mut self) {
+        self.timings = StepTimings::default();
+    }
     /// Number of wake vortex rings currently held.
     pub fn wake_panels(&self) -> usize {
         self.wake.rings()
     }
 
-    /// Checks the internal consistency of a simulation read from a saved state (which
-    /// `Deserialize` alone does not): array sizes match the lattice, numbers are
-    /// finite, indices in range. `Error::Value` names what is wrong.
-    pub fn check_state(&self) -> Result<()> {
-        let bad = |m: String| Err(Error::Value(format!("inconsistent simulation state: {m}")));
-        let n = self.lattice.panels.len();
-        let n_strips = self.lattice.strips.len();
-        let nc = self.lattice.controls.len();
-        if n == 0 || n_strips == 0 {
-            return bad("no panels".into());
-        }
-        for (s, strip) in self.lattice.strips.iter().enumerate() {
-            if strip.panels.is_empty() || strip.panels.end > n {
-                return bad(format!("strip {s} has an invalid panel range"));
-            }
-        }
-        for p in &self.lattice.panels {
-            if let Some(h) = &p.hinge {
-                if h.control >= nc {
-                    return bad("a hinge names a missing control".into());
-                }
-            }
-        }
-        validate_inputs(&self.lattice, &self.inputs)?;
-        let Some(rings) = &self.rings else {
-            return bad("no rings".into());
+    /// Checks a simulation that comes from outside (a deserialised FMU state) before
+    /// anything indexes into it: settings and inputs as [`Simulation::new`] and
+    /// [`Simulation::set_inputs`] check them, every per-panel, per-strip and
+    /// per-control list of the right length and finite, the rings exactly those the
+    /// lattice, deflections and trailing-edge offset give (with a deformation, their
+    /// layout), and the wake laid out as [`Wake::new`] lays it for this lattice. A
+    /// state this library serialised passes; a forged or damaged one is an
+    /// `Error::Value` naming what does not fit, never a panic or NaN later.
+    pub fn check_restored(&self) -> Result<()> {
+        let bad = |what: String| {
+            Err(Error::Value(format!(
+                "inconsistent simulation state: {what}"
+            )))
         };
-        if rings.len() != n
-            || rings.te_panel.len() != n_strips
-            || rings.te_panel.iter().any(|&j| j >= n)
-        {
-            return bad("the rings do not match the lattice".into());
+        let fresh = Simulation::new(self.lattice.clone(), self.settings.clone())?;
+        validate_inputs(&self.lattice, &self.inputs)?;
+        if let Some(d) = &self.deformation {
+            check_deformation(&self.lattice, d)?;
         }
-        if rings.upstream.iter().flatten().any(|&u| u >= n) {
-            return bad("a ring index is out of range".into());
+        let (n, n_controls) = (self.lattice.panels.len(), self.lattice.controls.len());
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        for (name, v) in [
+            ("deflections", &self.deflections),
+            ("ring deflections", &self.ring_deflections),
+        ] {
+            if v.len() != n_controls || !finite(v) {
+                return bad(format!("{name} {v:?} for {n_controls} controls"));
+            }
         }
-        let sized = |v: &[f64]| v.is_empty() || v.len() == n;
-        if !sized(&self.gamma) || !sized(&self.sigma) || !sized(&self.delta_cp) {
-            return bad("the ring strengths do not match the lattice".into());
+        for (name, v) in [
+            ("ring strengths", &self.gamma),
+            ("sigma", &self.sigma),
+            ("delta_cp", &self.delta_cp),
+        ] {
+            if !(v.is_empty() || v.len() == n) || !finite(v) {
+                return bad(format!("{} {name} for {n} panels", v.len()));
+            }
         }
         if self.started && (self.gamma.len() != n || self.sigma.len() != n) {
-            return bad("an initialised simulation without ring strengths".into());
+            return bad("a started simulation without ring strengths".into());
         }
-        if self.deflections.len() != nc || self.ring_deflections.len() != nc {
-            return bad("the deflections do not match the controls".into());
+        let p = &self.placement;
+        if !(self.time.is_finite()
+            && p.r0.iter().chain(p.a_v.iter()).all(|x| x.is_finite())
+            && p.r_ref == self.lattice.reference.point
+            && self
+                .te_offset
+                .is_none_or(|o| o.iter().all(|x| x.is_finite())))
+        {
+            return bad("time, position, attitude or trailing-edge offset".into());
         }
-        if let Some(d) = &self.deformation {
-            if d.displacement.len() != n || d.velocity.len() != n {
-                return bad("the deformation does not match the lattice".into());
-            }
+        let Some(rings) = &self.rings else {
+            return bad("no vortex rings".into());
+        };
+        let corners = (0..n)
+            .map(|i| self.lattice.deflected_corners(i, &self.ring_deflections))
+            .collect();
+        let expected = Rings::new(
+            &self.lattice,
+            corners,
+            self.te_offset.unwrap_or_else(Vec3::zeros),
+        )?;
+        let same = if self.deformation.is_some() {
+            // built with the displacements of their time: check the layout only
+            rings.upstream == expected.upstream
+                && rings.te_panel == expected.te_panel
+                && [rings.corners.len(), rings.colloc.len(), rings.normal.len()]
+                    .iter()
+                    .chain(&[rings.area.len(), rings.eps.len(), rings.panel_corners.len()])
+                    .all(|&l| l == n)
+                && rings
+                    .corners
+                    .iter()
+                    .chain(&rings.panel_corners)
+                    .flatten()
+                    .chain(&rings.colloc)
+                    .chain(&rings.normal)
+                    .all(|v| v.iter().all(|x| x.is_finite()))
+                && finite(&rings.area)
+                && finite(&rings.eps)
+        } else {
+            *rings == expected
+        };
+        if !same {
+            return bad("the vortex rings are not those of this aircraft".into());
         }
         self.wake
-            .check(n_strips)
-            .map_err(|m| Error::Value(format!("inconsistent simulation state: {m}")))?;
-        let numbers = self
-            .gamma
-            .iter()
-            .chain(&self.sigma)
-            .chain(&self.delta_cp)
-            .chain(&self.deflections)
-            .chain(self.placement.r0.iter())
-            .chain(self.placement.a_v.iter())
-            .chain(std::iter::once(&self.time));
-        let geometry = rings
-            .corners
-            .iter()
-            .chain(&rings.panel_corners)
-            .flatten()
-            .chain(&rings.colloc)
-            .chain(&rings.normal)
-            .flat_map(|v| v.iter());
-        if numbers
-            .chain(geometry)
-            .chain(&rings.area)
-            .chain(&rings.eps)
-            .any(|x| !x.is_finite())
-        {
-            return bad("non-finite numbers".into());
+            .check_like(&fresh.wake, self.settings.max_wake_rows)
+            .or_else(|e| bad(format!("wake: {e}")))?;
+        if self.started {
+            check_finite(&self.loads)?;
         }
-        check_finite(&self.loads)
+        Ok(())
     }
 
     fn advance(&mut self, dt: f64) -> Result<()> {
         let flight = FlightCondition::of(&self.inputs)?;
+        let clock = Instant::now();
         self.ensure_factored()?;
         let first = self.te_offset.is_none();
         let steady_start = self.settings.steady_start && self.deformation.is_none();
@@ -540,11 +612,15 @@ impl Simulation {
                 self.wake.shed(row, Vec::new(), 0);
             }
         }
+        self.timings.influence += clock.elapsed();
         // 1. convect the wake with the velocities at t_n
+        let clock = Instant::now();
         if !self.wake.is_empty() {
-            let v = self.wake_velocities(&flight)?;
+            let v = self.wake_velocities(&flight, &self.wake_sources())?;
             self.wake.convect(&v, dt);
         }
+        self.timings.wake_convection += clock.elapsed();
+        let clock = Instant::now();
         if first && !steady_start {
             self.fix_te_offset(dt, &flight)?;
         }
@@ -565,7 +641,9 @@ impl Simulation {
         if self.deformation.is_some() || self.ring_deflections != self.deflections {
             self.build_rings()?;
         }
+        self.timings.influence += clock.elapsed();
         // 3. shed
+        let clock = Instant::now();
         let g_te: Vec<f64> = self
             .rings()
             .te_panel
@@ -574,11 +652,20 @@ impl Simulation {
             .collect();
         let row0 = self.te_row();
         self.wake.shed(row0, g_te, self.settings.max_wake_rows);
+        self.timings.wake_convection += clock.elapsed();
         // 4. solve
-        let wake_segments = self.wake.segments();
-        let rhs = self.rhs(&wake_segments, Some(&delta_dot));
+        let clock = Instant::now();
+        let wake_segments = self.wake_sources();
+        let vw_colloc = self.wake_induced(&self.rings().colloc, &wake_segments);
+        let points = loads::load_points(self.rings());
+        let vw_loads = self.wake_induced(&points, &wake_segments);
+        self.timings.wake_inwash += clock.elapsed();
+        let clock = Instant::now();
+        let rhs = self.rhs(&vw_colloc, Some(&delta_dot));
         self.gamma = influence::solve(self.lu.as_ref().expect("factored"), &rhs)?;
+        self.timings.solve += clock.elapsed();
         // 5. loads
+        let clock = Instant::now();
         let sigma = loads::sigma(self.rings(), &self.gamma);
         let dsigma: Vec<f64> = sigma
             .iter()
@@ -586,9 +673,12 @@ impl Simulation {
             .map(|(a, b)| (a - b) / dt)
             .collect();
         self.sigma = sigma;
-        let p = self.panel_loads_with(&flight, &wake_segments, Some(&dsigma), Some(&delta_dot))?;
+        let p =
+            self.panel_loads_with(&flight, &points, &vw_loads, Some(&dsigma), Some(&delta_dot))?;
         self.loads = p.loads;
         self.delta_cp = p.delta_cp;
+        self.timings.loads += clock.elapsed();
+        self.timings.steps += 1;
         Ok(())
     }
 
@@ -613,7 +703,7 @@ impl Simulation {
         } else {
             let rows =
                 (STEADY_START_SPANS * self.lattice.reference.span / (flight.airspeed * dt)).ceil();
-            if !(rows <= MAX_WAKE_ROWS as f64) {
+            if rows.is_nan() || rows > MAX_WAKE_ROWS as f64 {
                 return Err(Error::Value(format!(
                     "a steady start with max_wake_rows = 0 (unlimited) lays a wake of \
                      {STEADY_START_SPANS} spans in rows of V dt: {rows:e} rows at dt = {dt:e} s, \
@@ -642,7 +732,7 @@ impl Simulation {
         let mut m = influence::matrix(rings);
         influence::add_wake_columns(&mut m, rings, &strip_wakes, self.settings.k_wake);
         let lu = influence::factor(m)?;
-        let rhs = self.rhs(&Segments::default(), None);
+        let rhs = self.rhs(&vec![Vec3::zeros(); self.rings().len()], None);
         self.gamma = influence::solve(&lu, &rhs)?;
         let g_te: Vec<f64> = self
             .rings()
@@ -661,7 +751,7 @@ impl Simulation {
     fn build_rings(&mut self) -> Result<()> {
         let corners: Vec<[Vec3; 4]> = (0..self.lattice.panels.len())
             .map(|i| {
-                let mut c = kinematics::deflected_corners(&self.lattice, i, &self.deflections);
+                let mut c = self.lattice.deflected_corners(i, &self.deflections);
                 if let Some(d) = &self.deformation {
                     for (p, u) in c.iter_mut().zip(&d.displacement[i]) {
                         *p += u;
@@ -725,22 +815,39 @@ impl Simulation {
         v
     }
 
+    /// The wake's segments (earth frame) in the selected evaluation.
+    fn wake_sources(&self) -> Sources {
+        match self.evaluation {
+            Evaluation::Direct => Sources::Direct(self.wake.segments()),
+            Evaluation::Fast => Sources::Fast(self.wake.field()),
+        }
+    }
+
+    /// The wing's segments with the current strengths, vertices mapped by `f`.
+    fn wing_sources(&self, f: impl Fn(&Vec3) -> Vec3) -> Sources {
+        let segments = self.rings().segments(&self.gamma);
+        match self.evaluation {
+            Evaluation::Direct => Sources::Direct(segments.map(f)),
+            Evaluation::Fast => Sources::Fast(Field::from_segments(&segments, f)),
+        }
+    }
+
     /// Velocity (G) induced by the wake segments (earth frame) at aircraft points.
-    fn wake_induced(&self, points: &[Vec3], wake: &Segments) -> Vec<Vec3> {
+    fn wake_induced(&self, points: &[Vec3], wake: &Sources) -> Vec<Vec3> {
         if wake.is_empty() {
             return vec![Vec3::zeros(); points.len()];
         }
         let pe: Vec<Vec3> = points.iter().map(|p| self.placement.to_earth(p)).collect();
-        kernel::induced(&pe, wake, self.settings.k_wake)
+        wake.induced(&pe, self.settings.k_wake)
             .iter()
             .map(|v| self.placement.vec_to_g(v))
             .collect()
     }
 
-    /// Right-hand side (Eq. 3.14): -(v_air + v_wake) . n at every collocation point.
-    fn rhs(&self, wake: &Segments, delta_dot: Option<&[f64]>) -> Vec<f64> {
+    /// Right-hand side (Eq. 3.14): -(v_air + v_wake) . n at every collocation point,
+    /// `vw` the wake-induced velocity there.
+    fn rhs(&self, vw: &[Vec3], delta_dot: Option<&[f64]>) -> Vec<f64> {
         let rings = self.rings();
-        let vw = self.wake_induced(&rings.colloc, wake);
         (0..rings.len())
             .map(|i| {
                 let v =
@@ -750,18 +857,18 @@ impl Simulation {
             .collect()
     }
 
-    /// Loads (Eq. 3.15-3.20) with the local velocity at the load points.
+    /// Loads (Eq. 3.15-3.20) with the local velocity at the load `points`, `vw` the
+    /// wake-induced velocity there.
     fn panel_loads_with(
         &self,
         flight: &FlightCondition,
-        wake: &Segments,
+        points: &[Vec3],
+        vw: &[Vec3],
         dsigma: Option<&[f64]>,
         delta_dot: Option<&[f64]>,
     ) -> Result<PanelLoads> {
         let rings = self.rings();
-        let points = loads::load_points(rings);
-        let wing = kernel::induced(&points, &rings.segments(&self.gamma), 0.0);
-        let vw = self.wake_induced(&points, wake);
+        let wing = self.wing_sources(|p| *p).induced(points, 0.0);
         const ST: [(f64, f64); 3] = [(0.25, 0.5), (0.75, 1.0), (0.75, 0.0)];
         let velocity: Vec<Vec3> = points
             .iter()
@@ -784,18 +891,16 @@ impl Simulation {
     }
 
     /// Velocities (earth frame) of the wake vertices at the current time.
-    fn wake_velocities(&self, flight: &FlightCondition) -> Result<Vec<Vec3>> {
+    fn wake_velocities(&self, flight: &FlightCondition, wake: &Sources) -> Result<Vec<Vec3>> {
         let points = self.wake.vertices();
         let wind = Vec3::from(self.inputs.wind_ned);
         if !self.settings.free_wake {
             return Ok(vec![wind; points.len()]);
         }
-        let wing = self
-            .rings()
-            .segments(&self.gamma)
-            .map(|p| self.placement.to_earth(p));
-        let vwing = kernel::induced(&points, &wing, self.settings.k_wing);
-        let vwake = kernel::induced(&points, &self.wake.segments(), self.settings.k_wake);
+        let vwing = self
+            .wing_sources(|p| self.placement.to_earth(p))
+            .induced(&points, self.settings.k_wing);
+        let vwake = wake.induced(&points, self.settings.k_wake);
         let limit = WAKE_BLOWUP * flight.airspeed;
         let mut out = Vec::with_capacity(points.len());
         for (a, b) in vwing.iter().zip(&vwake) {
