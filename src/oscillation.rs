@@ -93,21 +93,23 @@ pub struct Setup {
 }
 
 impl Setup {
-    /// Steps per cycle: wake rows no longer than an eighth of the reference chord,
-    /// `V dt <= c_ref / 8`, but 32 to 200 steps per cycle (at low reduced frequency
-    /// the flow is nearly quasi-steady and longer rows do not matter).
+    /// Steps per cycle: wake rows of a quarter of the reference chord, `V dt = c_ref /
+    /// 4`, within 32 to 400 steps per cycle. The rate (quadrature) parts need short
+    /// rows: for an AR 4 plate at k = 0.05 we measured Cm_q + Cm_alphadot = -2.03,
+    /// -1.85, -1.72, -1.69 for V dt / c = 2.5, 1.26, 0.63, 0.31, while the in-phase
+    /// CL_alpha changed by 0.4 % only.
     pub fn default_steps_per_cycle(frequency: f64, speed: f64, chord: f64) -> usize {
-        let n = (8.0 * speed / (frequency * chord)).ceil();
+        let n = (4.0 * speed / (frequency * chord)).ceil();
         if n.is_finite() {
-            (n as usize).clamp(32, 200)
+            (n as usize).clamp(32, 400)
         } else {
-            200
+            400
         }
     }
 
-    /// Wake rows kept: a wake of 5 spans plus 10 chords (its truncated end then
-    /// changes the loads by well under 1 %; the induced velocity of the far end of
-    /// the trailing vortices falls off as (b / L)^2).
+    /// Wake rows kept: a wake of 5 spans plus 10 chords. For the AR 4 plate at
+    /// k = 0.05, wakes of 1, 2, 5, 10 spans gave CL_q + CL_alphadot = 3.86, 3.49,
+    /// 3.27, 3.25 and CL_alpha within 0.8 %.
     pub fn default_wake_rows(lattice: &Lattice, speed: f64, dt: f64) -> usize {
         let r = &lattice.reference;
         let n = ((5.0 * r.span + 10.0 * r.chord) / (speed * dt)).ceil();

@@ -138,7 +138,7 @@ enum Command {
         /// Cycles analysed after the discarded first cycle.
         #[arg(long, default_value_t = 2)]
         cycles: usize,
-        /// Time steps per cycle (default: V dt <= c_ref / 8, 32 to 200).
+        /// Time steps per cycle (default: V dt = c_ref / 4, 32 to 400).
         #[arg(long)]
         steps_per_cycle: Option<usize>,
         /// Wake rows kept (default: a wake of 5 spans plus 10 chords).
