@@ -260,7 +260,8 @@ impl<'a> Parser<'a> {
     fn numbers(&mut self, min: usize, what: &str) -> Result<(usize, Vec<f64>)> {
         let (n, line) = self.next_line(what)?;
         let mut out = Vec::new();
-        for tok in line.split_whitespace() {
+        // Fortran list-directed input: blanks or commas separate numbers.
+        for tok in line.split([' ', '\t', ',']).filter(|t| !t.is_empty()) {
             match tok.parse::<f64>() {
                 Ok(v) if v.is_finite() => out.push(v),
                 _ => break,
@@ -951,6 +952,19 @@ SECTION
         assert!((p["span"].as_float().unwrap() - 2.0).abs() < 1e-15);
         assert_eq!(p["spanwise_panels"].as_integer(), Some(8));
         assert_eq!(v["reference"]["area"].as_float(), Some(4.0));
+    }
+
+    #[test]
+    fn commas_and_trailing_text_are_accepted() {
+        let text = MINIMAL.replace(
+            "0.25 0 0\n",
+            "0.25, 0.0, 0.1   | Xref Yref Zref\n0.02  | CDp\n",
+        );
+        let c = convert(&text, Path::new("."), Path::new("."), "t.avl").unwrap();
+        let v: toml::Value = toml::from_str(&c.toml).unwrap();
+        let p = v["reference"]["point"].as_array().unwrap();
+        assert_eq!(p[2].as_float(), Some(0.1));
+        assert!(c.warnings.iter().any(|w| w.contains("CDp")));
     }
 
     #[test]
