@@ -24,7 +24,7 @@
 use crate::derivatives::{coefficients, COEFFICIENTS};
 use crate::error::{Error, Result};
 use crate::lattice::Lattice;
-use crate::motion::{self, Harmonic, Motion};
+use crate::motion::{Harmonic, Motion};
 use crate::simulation::{Settings, Simulation};
 use std::f64::consts::PI;
 
@@ -152,7 +152,13 @@ impl UnsteadyDerivatives {
 
 /// Run the harmonic motion with the unsteady simulation (impulsive or steady start per
 /// `settings`), discard the first cycle, split the following `cycles` whole cycles.
-pub fn run(lattice: &Lattice, settings: &Settings, setup: &Setup) -> Result<UnsteadyDerivatives> {
+/// `on_step(k, n)` is called after step k of n (progress display).
+pub fn run(
+    lattice: &Lattice,
+    settings: &Settings,
+    setup: &Setup,
+    on_step: &mut dyn FnMut(usize, usize),
+) -> Result<UnsteadyDerivatives> {
     for (name, v) in [
         ("amplitude", setup.amplitude),
         ("frequency", setup.frequency),
@@ -183,12 +189,27 @@ pub fn run(lattice: &Lattice, settings: &Settings, setup: &Setup) -> Result<Unst
         ..Motion::default()
     };
     let n = setup.steps_per_cycle;
+    let total = (1 + setup.cycles) * n;
+    let dt = setup.dt();
+    let nc = lattice.controls.len();
     let mut sim = Simulation::new(lattice.clone(), settings.clone())?;
-    // The first cycle is discarded (start-up transient of the wake).
-    let samples = motion::run(&mut sim, &motion, setup.dt(), (1 + setup.cycles) * n)?;
-    let analysed = &samples[n + 1..];
-    let times: Vec<f64> = analysed.iter().map(|s| s.time).collect();
-    let values: Vec<[f64; 6]> = analysed.iter().map(|s| coefficients(&s.loads)).collect();
+    sim.set_inputs(&motion.inputs(0.0, nc)?)?;
+    sim.initialize()?;
+    let mut times = Vec::with_capacity(setup.cycles * n);
+    let mut values: Vec<[f64; 6]> = Vec::with_capacity(setup.cycles * n);
+    for step in 1..=total {
+        // As `motion::run`: the inputs of a step are the motion at its end, where
+        // it is solved.
+        let t = step as f64 * dt;
+        sim.set_inputs(&motion.inputs(t, nc)?)?;
+        let loads = sim.step(dt)?;
+        // The first cycle is discarded (start-up transient of the wake).
+        if step > n {
+            times.push(t);
+            values.push(coefficients(&loads));
+        }
+        on_step(step, total);
+    }
     let reference = &lattice.reference;
     let length = match setup.mode {
         Mode::Pitch => reference.chord,

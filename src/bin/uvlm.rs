@@ -359,7 +359,15 @@ fn run(cli: Cli) -> Result<()> {
                 steady_start: true,
                 ..Settings::default()
             };
-            let result = oscillation::run(&lattice, &settings, &setup)?;
+            let bar = progress((1 + cycles) * setup.steps_per_cycle);
+            let result = oscillation::run(&lattice, &settings, &setup, &mut |k, _| {
+                if let Some(b) = &bar {
+                    b.set_position(k as u64);
+                }
+            })?;
+            if let Some(b) = bar {
+                b.finish_and_clear();
+            }
             print_oscillation(&result, json)
         }
         Command::ImportAvl { file, output } => import_avl(&file, &output),
