@@ -5,7 +5,7 @@
 //! (Kelvin, Eq. 2.29). Adjacent strips share their wake vertices where their
 //! trailing-edge corners coincide (and move alike), so the sheet has no gaps.
 
-use crate::kernel::{SegmentSet, Segments};
+use crate::kernel::{Field, SegmentSet, Segments};
 use crate::Vec3;
 use serde::{Deserialize, Serialize};
 use std::collections::{HashMap, VecDeque};
@@ -51,6 +51,45 @@ impl Wake {
             rows: VecDeque::new(),
             gamma: VecDeque::new(),
         }
+    }
+
+    /// Checks a deserialised wake against `fresh`, the empty wake [`Wake::new`] gives
+    /// for the same trailing edge: the same vertex sharing and cores, every vertex
+    /// row and strength row of the right length and finite, one strength row between
+    /// each two vertex rows, at most `max_rows` ring rows (0 = unlimited).
+    pub fn check_like(&self, fresh: &Wake, max_rows: usize) -> Result<(), String> {
+        if self.strip_vertices != fresh.strip_vertices
+            || self.n_vertices != fresh.n_vertices
+            || self.eps != fresh.eps
+        {
+            return Err("its layout is not that of this aircraft's trailing edge".into());
+        }
+        if self.rows.len() != self.gamma.len() + 1
+            && !(self.rows.is_empty() && self.gamma.is_empty())
+        {
+            return Err(format!(
+                "{} vertex rows for {} ring rows",
+                self.rows.len(),
+                self.gamma.len()
+            ));
+        }
+        if max_rows > 0 && self.gamma.len() > max_rows {
+            return Err(format!(
+                "{} ring rows, max_wake_rows is {max_rows}",
+                self.gamma.len()
+            ));
+        }
+        let n_strips = self.strip_vertices.len();
+        if self.rows.iter().any(|r| {
+            r.len() != self.n_vertices || !r.iter().all(|v| v.iter().all(|x| x.is_finite()))
+        }) || self
+            .gamma
+            .iter()
+            .any(|g| g.len() != n_strips || !g.iter().all(|x| x.is_finite()))
+        {
+            return Err("a row of the wrong length or with non-finite numbers".into());
+        }
+        Ok(())
     }
 
     /// Number of wake rings.
@@ -204,5 +243,40 @@ impl Wake {
             }
         }
         set.finish()
+    }
+
+    /// The same segments as [`Wake::segments`] (net strengths of shared edges,
+    /// larger core), built straight from the sheet's row/strip structure: on vertex
+    /// row k the spanwise edge of strip s carries G(k, s) - G(k-1, s); between rows k
+    /// and k+1 the streamwise edge at a vertex carries the strengths of the strips
+    /// whose side b it is minus those whose side a it is.
+    pub fn field(&self) -> Field {
+        let n_rows = self.gamma.len();
+        let mut out = Field::with_capacity(self.rows.len() * (self.eps.len() + self.n_vertices));
+        let mut net = vec![0.0; self.n_vertices];
+        let mut eps = vec![0.0f64; self.n_vertices];
+        for (k, row) in self.rows.iter().enumerate() {
+            for (s, [a, b]) in self.strip_vertices.iter().enumerate() {
+                let here = if k < n_rows { self.gamma[k][s] } else { 0.0 };
+                let ahead = if k > 0 { self.gamma[k - 1][s] } else { 0.0 };
+                out.push(&row[*a], &row[*b], here - ahead, self.eps[s]);
+            }
+            if k < n_rows {
+                net.iter_mut().for_each(|g| *g = 0.0);
+                eps.iter_mut().for_each(|e| *e = 0.0);
+                for (s, [a, b]) in self.strip_vertices.iter().enumerate() {
+                    let g = self.gamma[k][s];
+                    net[*b] += g;
+                    net[*a] -= g;
+                    eps[*a] = eps[*a].max(self.eps[s]);
+                    eps[*b] = eps[*b].max(self.eps[s]);
+                }
+                let next = &self.rows[k + 1];
+                for v in 0..self.n_vertices {
+                    out.push(&row[v], &next[v], net[v], eps[v]);
+                }
+            }
+        }
+        out
     }
 }

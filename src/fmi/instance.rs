@@ -14,7 +14,7 @@ use super::logging::Log;
 use super::model::{aircraft_in_resources, path_from_uri, Model};
 use super::state::Snapshot;
 use super::types::*;
-use super::variables::{Binding, Causality, Parameter, Type, Value};
+use super::variables::{Causality, Type, Value};
 use crate::simulation::{Loads, Simulation};
 use std::collections::HashMap;
 use std::ffi::CString;
@@ -115,6 +115,9 @@ fn state_names(mask: u8) -> String {
 /// Marks a live instance behind an `fmi2Component` pointer.
 pub const INSTANCE_MAGIC: u64 = 0x5556_4c4d_464d_5532; // "UVLMFMU2"
 
+/// One instance. `repr(C)` keeps the magic number at offset 0, so checking a
+/// foreign `fmi2Component` reads only its first 8 bytes.
+#[repr(C)]
 pub struct Instance {
     magic: u64,
     pub log: Log,
@@ -424,13 +427,6 @@ impl Instance {
             if let (Some(x), Some(min)) = (number, v.min) {
                 if x < min {
                     return Err(format!("'{}' = {x} is below its minimum {min}", v.name));
-                }
-            }
-            if v.binding == Binding::Parameter(Parameter::VtkDir) {
-                if let Value::String(s) = value {
-                    if s.contains('\0') {
-                        return Err("vtk_dir contains a NUL character".into());
-                    }
                 }
             }
             idx.push(i);

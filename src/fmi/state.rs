@@ -38,7 +38,9 @@ pub struct Snapshot {
     pub time: f64,
 }
 
-/// What an `fmi2FMUstate` points to.
+/// What an `fmi2FMUstate` points to. `repr(C)` keeps the magic number at offset 0,
+/// so checking a foreign pointer reads only its first 8 bytes.
+#[repr(C)]
 pub struct StateBox {
     pub magic: u64,
     pub snapshot: Snapshot,
@@ -84,6 +86,7 @@ impl Snapshot {
             if sim.lattice() != &model.lattice {
                 return Err("the state's lattice is not this aircraft's".into());
             }
+            sim.check_restored().map_err(|e| e.to_string())?;
         }
         Ok(())
     }
