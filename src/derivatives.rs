@@ -124,6 +124,42 @@ fn reported(v: Variable) -> &'static [usize] {
     }
 }
 
+/// Derivatives of the six coefficients with respect to `v`: central difference of
+/// two steady solutions (solved in parallel).
+fn central(lattice: &Lattice, state: &State, rho: f64, v: Variable) -> Result<[f64; 6]> {
+    let (plus, minus) = rayon::join(
+        || {
+            steady::solve(
+                lattice,
+                &v.perturbed(state, lattice, v.step()).inputs(),
+                rho,
+            )
+        },
+        || {
+            steady::solve(
+                lattice,
+                &v.perturbed(state, lattice, -v.step()).inputs(),
+                rho,
+            )
+        },
+    );
+    let (plus, minus) = (coefficients(&plus?.loads), coefficients(&minus?.loads));
+    Ok(std::array::from_fn(|c| {
+        (plus[c] - minus[c]) / (2.0 * v.step())
+    }))
+}
+
+/// Quasi-steady derivatives of CL CD CY Cl Cm Cn with respect to the nondimensional
+/// body rate `axis` (0: p b/2V, 1: q c/2V, 2: r b/2V) about `state`.
+pub fn rate(lattice: &Lattice, state: &State, rho: f64, axis: usize) -> Result<[f64; 6]> {
+    if axis > 2 {
+        return Err(Error::Value(format!(
+            "body rate axis {axis} (0 p, 1 q, 2 r)"
+        )));
+    }
+    central(lattice, state, rho, Variable::Rate(axis))
+}
+
 /// Central-difference derivatives of the steady solution of `lattice` about `state`
 /// at density `rho`: CL_alpha CD_alpha Cm_alpha CY_beta Cl_beta Cn_beta CL_q Cm_q CY_p
 /// Cl_p Cn_p CY_r Cl_r Cn_r and, per control `name`, CL_delta_name ... Cn_delta_name.
@@ -145,24 +181,14 @@ pub fn steady(lattice: &Lattice, state: &State, rho: f64) -> Result<Derivatives>
     for (k, c) in lattice.controls.iter().enumerate() {
         variables.push((format!("delta_{}", c.name), Variable::Control(k)));
     }
-    // Both sides of every difference, solved in parallel.
-    let solves: Vec<(usize, f64)> = (0..variables.len())
-        .flat_map(|i| [(i, 1.0), (i, -1.0)])
-        .collect();
-    let results: Vec<[f64; 6]> = solves
+    let results: Vec<[f64; 6]> = variables
         .par_iter()
-        .map(|&(i, sign)| {
-            let v = variables[i].1;
-            let s = v.perturbed(state, lattice, sign * v.step());
-            steady::solve(lattice, &s.inputs(), rho).map(|sol| coefficients(&sol.loads))
-        })
+        .map(|(_, v)| central(lattice, state, rho, *v))
         .collect::<Result<_>>()?;
     let mut values = Vec::new();
-    for (i, (name, v)) in variables.iter().enumerate() {
-        let (plus, minus) = (&results[2 * i], &results[2 * i + 1]);
+    for ((name, v), d) in variables.iter().zip(&results) {
         for &c in reported(*v) {
-            let d = (plus[c] - minus[c]) / (2.0 * v.step());
-            values.push((format!("{}_{name}", COEFFICIENTS[c]), d));
+            values.push((format!("{}_{name}", COEFFICIENTS[c]), d[c]));
         }
     }
     Ok(Derivatives { values })

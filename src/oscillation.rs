@@ -18,10 +18,13 @@
 //! nondimensional rate the combination of the rate and the alphadot (betadot)
 //! derivatives, for example `Cm_q + Cm_alphadot = b_Cm / (A k)` with
 //! `k = w c_ref / 2V` (rates per q c/2V; per b/2V for roll and yaw).
+//! Eq. 3.22 then separates the alphadot part with the quasi-steady rate derivative
+//! of the steady solver: `Cm_alphadot = (Cm_q + Cm_alphadot) - Cm_q`; likewise
+//! `C_betadot` from the yaw combination.
 //! Appendix B: the DLR-F12 experiments use k = w c/V and rates per q c/V; their rate
 //! derivatives are half of ours, reported alongside.
 
-use crate::derivatives::{coefficients, COEFFICIENTS};
+use crate::derivatives::{self, coefficients, State, COEFFICIENTS};
 use crate::error::{Error, Result};
 use crate::lattice::Lattice;
 use crate::motion::{Harmonic, Motion};
@@ -134,7 +137,8 @@ pub struct UnsteadyDerivatives {
     pub k: f64,
     /// In-phase derivatives per radian (static), named as in issue 4.
     pub in_phase: Vec<(String, f64)>,
-    /// Quadrature (rate) derivatives per nondimensional rate (rate l / 2V).
+    /// Quadrature (rate) derivatives per nondimensional rate (rate l / 2V): the
+    /// measured combinations and their Eq. 3.22 split.
     pub rate: Vec<(String, f64)>,
     /// Mean coefficients over the analysed cycles (CL CD CY Cl Cm Cn).
     pub mean: [f64; 6],
@@ -223,18 +227,20 @@ pub fn run(
         })
         .collect();
     let a = setup.amplitude;
-    let sin_a = setup.alpha.sin();
+    let (sin_a, cos_a) = setup.alpha.sin_cos();
     let mut in_phase = Vec::new();
     let mut rate = Vec::new();
     let name = |c: usize| COEFFICIENTS[c];
+    let trim = State::new(lattice, setup.alpha, 0.0, setup.speed);
     match setup.mode {
         Mode::Pitch => {
+            // Eq. 3.22: C_alphadot = combination - quasi-steady C_q.
+            let cq = derivatives::rate(lattice, &trim, settings.rho, 1)?;
             for c in [0, 4] {
+                let combination = splits[c].quadrature / (a * k);
                 in_phase.push((format!("{}_alpha", name(c)), splits[c].in_phase / a));
-                rate.push((
-                    format!("{0}_q+{0}_alphadot", name(c)),
-                    splits[c].quadrature / (a * k),
-                ));
+                rate.push((format!("{0}_q+{0}_alphadot", name(c)), combination));
+                rate.push((format!("{}_alphadot", name(c)), combination - cq[c]));
             }
         }
         Mode::Roll => {
@@ -251,12 +257,17 @@ pub fn run(
         }
         Mode::Yaw => {
             // beta = -A sin wt; the rate part is (C_r cos alpha0 - C_p sin alpha0)
-            // - C_betadot, i.e. C_r - C_betadot at alpha0 = 0.
+            // - C_betadot, i.e. C_r - C_betadot at alpha0 = 0; C_betadot as in
+            // Eq. 3.22 with the quasi-steady C_r and C_p.
+            let cp = derivatives::rate(lattice, &trim, settings.rho, 0)?;
+            let cr = derivatives::rate(lattice, &trim, settings.rho, 2)?;
             for c in [2, 3, 5] {
+                let combination = splits[c].quadrature / (a * k);
                 in_phase.push((format!("{}_beta", name(c)), -splits[c].in_phase / a));
+                rate.push((format!("{0}_r-{0}_betadot", name(c)), combination));
                 rate.push((
-                    format!("{0}_r-{0}_betadot", name(c)),
-                    splits[c].quadrature / (a * k),
+                    format!("{}_betadot", name(c)),
+                    cr[c] * cos_a - cp[c] * sin_a - combination,
                 ));
             }
         }

@@ -45,7 +45,7 @@ fn oscillation(
 }
 
 /// Theodorsen, pitch about the quarter chord: the moment about the quarter chord is
-/// purely non-circulatory, Cm = -(pi/2) alphadot c/2V - (3 pi/16) alphaddot (c/2V)^2,
+/// purely non-circulatory (no wake term), Cm = -(pi/2) alphadot c/2V - (3 pi/16) alphaddot (c/2V)^2,
 /// so Cm_q + Cm_alphadot = -pi/2 per q c/2V at every frequency.
 ///
 /// Tolerance 5 %: the vortex lattice converges to the thin-airfoil value as the
@@ -71,6 +71,16 @@ fn slender_plate_pitch_damping_is_minus_half_pi() {
         let per_v = m["per_V"]["Cm_q+Cm_alphadot"].as_f64().unwrap();
         assert!((per_v - 0.5 * cm).abs() < 1e-15);
         error.push(((cm + PI / 2.0) / (PI / 2.0)).abs());
+        if nc == 16 {
+            // Eq. 3.22 split: thin-airfoil theory gives Cm_q = Cm_alphadot = -pi/4
+            // (quasi-steady camber effect and apparent mass); measured -0.83, the
+            // same discretization error, hence 10 %.
+            let alphadot = get(&m, "Cm_alphadot");
+            assert!(
+                (alphadot + PI / 4.0).abs() < 0.1 * PI / 4.0,
+                "Cm_alphadot {alphadot}"
+            );
+        }
     }
     assert!(
         error[1] < 0.05,
