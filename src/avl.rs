@@ -726,14 +726,18 @@ fn surface_to_wing(
                 ((total as f64) * span / total_span).round().max(1.0) as usize,
                 sp,
             ),
-            None => a.n_span.ok_or_else(|| {
-                err(
-                    a.line,
+            // AVL gives an interval's panels on its first section in file order.
+            None => {
+                let first = if reversed { b } else { a };
+                first.n_span.ok_or_else(|| {
+                    err(
+                        first.line,
                     format!(
-                        "surface \"{name}\" gives no Nspanwise, so this SECTION needs Nspan Sspace"
-                    ),
-                )
-            })?,
+                            "surface \"{name}\" gives no Nspanwise, so this SECTION needs Nspan Sspace"
+                        ),
+                    )
+                })?
+            }
         };
         let spanwise_spacing = spacing(
             sspace,
@@ -965,6 +969,25 @@ SECTION
         let p = v["reference"]["point"].as_array().unwrap();
         assert_eq!(p[2].as_float(), Some(0.1));
         assert!(c.warnings.iter().any(|w| w.contains("CDp")));
+    }
+
+    /// A left half given from the root to the left tip is read tip first; the
+    /// panels of each interval stay with it.
+    #[test]
+    fn surface_given_right_to_left() {
+        let text = MINIMAL
+            .replace("4 1.0 8 1.0\nYDUPLICATE\n0.0\n", "4 1.0\n")
+            .replace("SECTION\n0 0 0 1 0\n", "SECTION\n0 0 0 1 0 5 0\n")
+            .replace("0 2 0 1 0", "0.5 -1 0 0.5 0 3 0\nSECTION\n1 -2 0 0.25 0");
+        let c = convert(&text, Path::new("."), Path::new("."), "t.avl").unwrap();
+        let v: toml::Value = toml::from_str(&c.toml).unwrap();
+        let w = &v["wing"][0];
+        assert_eq!(w["apex"][1].as_float(), Some(-2.0));
+        assert_eq!(w["root_chord"].as_float(), Some(0.25));
+        let panels: Vec<i64> = (0..2)
+            .map(|i| w["partition"][i]["spanwise_panels"].as_integer().unwrap())
+            .collect();
+        assert_eq!(panels, vec![3, 5]);
     }
 
     #[test]
