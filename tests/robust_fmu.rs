@@ -240,3 +240,42 @@ fn requests_for_unbounded_memory_are_errors() {
     s.initialise(&[("u", 30.0)]);
     assert_eq!(s.do_step(0.0, fmu.model.step_size), FMI2_OK);
 }
+
+/// A free wake that blows up (coreless wake segments far closer than a panel length,
+/// see tests/robust_simulation.rs) is an fmi2Error whose message names the cause and
+/// suggests the core factors of thesis 3.3.6; the outputs keep their last finite
+/// values and the master can restore an earlier state and go on.
+#[test]
+fn a_blowing_up_wake_is_an_error_naming_the_core_size() {
+    let fmu = transport();
+    let s = Slave::new(fmu);
+    assert_eq!(s.set_integer("max_wake_rows", 10), FMI2_OK);
+    assert_eq!(s.set_boolean("steady_start", false), FMI2_OK);
+    assert_eq!(s.set_real(&["k_wake"], &[0.0]), FMI2_OK);
+    s.initialise(&[("u", 30.0), ("w", 1.5)]);
+    let api = &fmu.api;
+    let mut state: fmi2FMUstate = std::ptr::null_mut();
+    assert_eq!(unsafe { (api.get_fmu_state)(s.c, &mut state) }, FMI2_OK);
+    let (h, mut t, mut status) = (1e-9, 0.0, FMI2_OK);
+    for _ in 0..10 {
+        status = s.do_step(t, h);
+        if status != FMI2_OK {
+            break;
+        }
+        t += h;
+    }
+    assert_eq!(status, FMI2_ERROR, "the coreless wake blew up silently");
+    let log = s.take_log();
+    assert!(
+        log.iter().any(|m| m.category == "logStatusError"
+            && m.text.contains("blowing up")
+            && m.text.contains("3.3.6")),
+        "{log:?}"
+    );
+    let (g, out) = s.get_real(&output_names());
+    assert_eq!(g, FMI2_OK);
+    assert!(out.iter().all(|x| x.is_finite()), "{out:?}");
+    assert_eq!(unsafe { (api.set_fmu_state)(s.c, state) }, FMI2_OK);
+    assert_eq!(s.do_step(0.0, fmu.model.step_size), FMI2_OK);
+    assert_eq!(unsafe { (api.free_fmu_state)(s.c, &mut state) }, FMI2_OK);
+}

@@ -310,3 +310,41 @@ fn named_extreme_cases() {
         }
     }
 }
+
+/// A free wake whose vortex segments come far closer to each other than the panels
+/// are long induces velocities without bound when the wake segments have no core
+/// (k_wake = 0): here the first wake rows of an impulsive start with dt = 1e-9 s are
+/// K V dt = 7.5e-9 m long, and the wake vertices next to them are thrown away at
+/// 10^6 m/s. The solver must stop with an error naming the cause and the remedy of
+/// thesis 3.3.6 (the core size), not return loads computed from a wake thrown to
+/// infinity. With a wake core (k_wake = 0.5, the thesis' value for the canard, 5.2.2)
+/// the same run stays finite.
+#[test]
+fn a_blowing_up_free_wake_is_reported_with_the_core_size_as_remedy() {
+    let run = |k_wake: f64| -> Result<Vec<Loads>, Error> {
+        let mut sim = Simulation::new(
+            lattice("rect_ar4"),
+            Settings {
+                k_wake,
+                steady_start: false,
+                max_wake_rows: 10,
+                ..Settings::default()
+            },
+        )?;
+        sim.set_inputs(&level(30.0, 0))?;
+        sim.initialize()?;
+        (0..6).map(|_| sim.step(1e-9)).collect()
+    };
+    let e = run(0.0).expect_err("the coreless wake blew up silently");
+    let m = clear(&e);
+    assert!(matches!(e, Error::Solver(_)), "{m}");
+    assert!(
+        m.contains("wake")
+            && m.contains("blowing up")
+            && m.contains("3.3.6")
+            && m.contains("k_wake"),
+        "{m}"
+    );
+    let loads = run(0.5).unwrap_or_else(|e| panic!("with a wake core: {e}"));
+    assert!(loads.iter().all(all_finite), "{loads:?}");
+}
