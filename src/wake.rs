@@ -5,7 +5,7 @@
 //! (Kelvin, Eq. 2.29). Adjacent strips share their wake vertices where their
 //! trailing-edge corners coincide (and move alike), so the sheet has no gaps.
 
-use crate::kernel::{SegmentSet, Segments};
+use crate::kernel::{Field, SegmentSet, Segments};
 use crate::Vec3;
 use serde::{Deserialize, Serialize};
 use std::collections::{HashMap, VecDeque};
@@ -155,13 +155,66 @@ impl Wake {
         }
     }
 
+    /// Checks the internal consistency of a wake (e.g. one read from a saved
+    /// state) for `n_strips` strips: index ranges, row sizes, finite numbers.
+    pub fn check(&self, n_strips: usize) -> Result<(), String> {
+        if self.strip_vertices.len() != n_strips || self.eps.len() != n_strips {
+            return Err(format!(
+                "the wake is laid out for {} strips, the lattice has {n_strips}",
+                self.strip_vertices.len()
+            ));
+        }
+        if self
+            .strip_vertices
+            .iter()
+            .flatten()
+            .any(|&v| v >= self.n_vertices)
+        {
+            return Err("a wake vertex index is out of range".into());
+        }
+        let rings_ok = if self.rows.is_empty() {
+            self.gamma.is_empty()
+        } else {
+            self.gamma.len() + 1 == self.rows.len()
+        };
+        if !rings_ok {
+            return Err(format!(
+                "{} wake vertex rows for {} ring rows",
+                self.rows.len(),
+                self.gamma.len()
+            ));
+        }
+        if self.rows.iter().any(|r| r.len() != self.n_vertices)
+            || self.gamma.iter().any(|g| g.len() != n_strips)
+        {
+            return Err("a wake row has the wrong length".into());
+        }
+        let finite = self
+            .rows
+            .iter()
+            .flatten()
+            .all(|p| p.iter().all(|x| x.is_finite()))
+            && self
+                .gamma
+                .iter()
+                .flatten()
+                .chain(&self.eps)
+                .all(|x| x.is_finite());
+        if !finite {
+            return Err("the wake holds non-finite numbers".into());
+        }
+        Ok(())
+    }
+
     /// Replaces the wake by `rows` with uniform strengths `gamma_te` per strip.
     pub fn lay(&mut self, rows: Vec<Vec<Vec3>>, gamma_te: &[f64]) {
         self.gamma = (1..rows.len()).map(|_| gamma_te.to_vec()).collect();
         self.rows = rows.into();
     }
 
-    fn ring(&self, k: usize, s: usize) -> [Vec3; 4] {
+    /// Corners `[a_k, b_k, b_k+1, a_k+1]` (earth frame) of the ring of ring row `k`
+    /// behind strip `s` (also used to draw the wake, `vtk`).
+    pub fn ring(&self, k: usize, s: usize) -> [Vec3; 4] {
         let [a, b] = self.strip_vertices[s];
         [
             self.rows[k][a],
@@ -190,5 +243,40 @@ impl Wake {
             }
         }
         set.finish()
+    }
+
+    /// The same segments as [`Wake::segments`] (net strengths of shared edges,
+    /// larger core), built straight from the sheet's row/strip structure: on vertex
+    /// row k the spanwise edge of strip s carries G(k, s) - G(k-1, s); between rows k
+    /// and k+1 the streamwise edge at a vertex carries the strengths of the strips
+    /// whose side b it is minus those whose side a it is.
+    pub fn field(&self) -> Field {
+        let n_rows = self.gamma.len();
+        let mut out = Field::with_capacity(self.rows.len() * (self.eps.len() + self.n_vertices));
+        let mut net = vec![0.0; self.n_vertices];
+        let mut eps = vec![0.0f64; self.n_vertices];
+        for (k, row) in self.rows.iter().enumerate() {
+            for (s, [a, b]) in self.strip_vertices.iter().enumerate() {
+                let here = if k < n_rows { self.gamma[k][s] } else { 0.0 };
+                let ahead = if k > 0 { self.gamma[k - 1][s] } else { 0.0 };
+                out.push(&row[*a], &row[*b], here - ahead, self.eps[s]);
+            }
+            if k < n_rows {
+                net.iter_mut().for_each(|g| *g = 0.0);
+                eps.iter_mut().for_each(|e| *e = 0.0);
+                for (s, [a, b]) in self.strip_vertices.iter().enumerate() {
+                    let g = self.gamma[k][s];
+                    net[*b] += g;
+                    net[*a] -= g;
+                    eps[*a] = eps[*a].max(self.eps[s]);
+                    eps[*b] = eps[*b].max(self.eps[s]);
+                }
+                let next = &self.rows[k + 1];
+                for v in 0..self.n_vertices {
+                    out.push(&row[v], &next[v], net[v], eps[v]);
+                }
+            }
+        }
+        out
     }
 }

@@ -54,7 +54,8 @@ unsafe fn guarded(
     }));
     let status = match result {
         Ok(Ok(status)) => {
-            inst.log.trace(&format!("{call}: status {status}"));
+            inst.log
+                .trace(&format!("{call} -> {}", status_name(status)));
             status
         }
         Ok(Err(message)) => {
@@ -147,10 +148,14 @@ pub unsafe extern "C" fn fmi2Instantiate(
     }
     let callbacks = *functions;
     let result = catch_unwind(AssertUnwindSafe(|| {
-        let name = string(instanceName, "instanceName").unwrap_or("");
-        let log = Log::new(&callbacks, name, loggingOn != FMI2_FALSE);
-        if instanceName.is_null() || name.is_empty() {
-            return Err((log, "instanceName must be a non-empty string".to_string()));
+        let name = string(instanceName, "instanceName");
+        let log = Log::new(
+            &callbacks,
+            name.as_deref().unwrap_or(""),
+            loggingOn != FMI2_FALSE,
+        );
+        if let Err(e) = name {
+            return Err((log, e));
         }
         let guid = match string(fmuGUID, "fmuGUID") {
             Ok(g) => g,
@@ -161,7 +166,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
     }));
     match result {
         Ok(Ok(inst)) => {
-            inst.log.trace("fmi2Instantiate: status 0");
+            inst.log.trace("fmi2Instantiate -> instance created");
             Box::into_raw(inst) as fmi2Component
         }
         Ok(Err((log, message))) => {
@@ -563,6 +568,9 @@ pub unsafe extern "C" fn fmi2DoStep(
     _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
 ) -> fmi2Status {
     guarded(c, "fmi2DoStep", |inst| {
+        inst.log.trace(&format!(
+            "fmi2DoStep(t = {currentCommunicationPoint}, h = {communicationStepSize})"
+        ));
         inst.do_step(currentCommunicationPoint, communicationStepSize)
     })
 }

@@ -3,17 +3,18 @@
 //! pointers, turn C arrays into slices and call these methods.
 //!
 //! Error policy: a call that is wrong (wrong state, unknown value reference, wrong
-//! type, NaN or infinite value, bad argument) returns `Err(message)` and changes
-//! nothing, so the master may correct it and go on. A failure of the computation
-//! itself (the solver diverges, the initial solution fails) also moves the
-//! instance to [`Phase::Error`], from which fmi2Reset, fmi2SetFMUstate or
-//! fmi2FreeInstance lead on; the outputs keep the last valid values.
+//! type, NaN or infinite value, bad argument, initial inputs the solver refuses)
+//! returns `Err(message)` and changes nothing, so the master may correct it and go
+//! on. A failure of the computation itself (a step fails, the initial solve
+//! diverges) also moves the instance to [`Phase::Error`], from which fmi2Reset,
+//! fmi2SetFMUstate or fmi2FreeInstance lead on; the outputs keep the last valid
+//! values.
 
 use super::logging::Log;
 use super::model::{aircraft_in_resources, path_from_uri, Model};
 use super::state::Snapshot;
 use super::types::*;
-use super::variables::{Binding, Causality, Parameter, Type, Value};
+use super::variables::{Causality, Type, Value};
 use crate::simulation::{Loads, Simulation};
 use std::collections::HashMap;
 use std::ffi::CString;
@@ -114,6 +115,9 @@ fn state_names(mask: u8) -> String {
 /// Marks a live instance behind an `fmi2Component` pointer.
 pub const INSTANCE_MAGIC: u64 = 0x5556_4c4d_464d_5532; // "UVLMFMU2"
 
+/// One instance. `repr(C)` keeps the magic number at offset 0, so checking a
+/// foreign `fmi2Component` reads only its first 8 bytes.
+#[repr(C)]
 pub struct Instance {
     magic: u64,
     pub log: Log,
@@ -274,6 +278,12 @@ impl Instance {
                 self.dirty = false;
                 Ok(())
             }
+            // Inputs the solver refuses (no airspeed, flow from behind) leave the
+            // instance as it was, so the master can correct them; a failing solve
+            // is an error state. The simulation is discarded either way.
+            Err(e @ crate::error::Error::Value(_)) => {
+                Err(format!("the initial solution failed: {e}"))
+            }
             Err(e) => {
                 self.phase = Phase::Error;
                 Err(format!("the initial solution failed: {e}"))
@@ -286,7 +296,8 @@ impl Instance {
         FMI2_OK
     }
 
-    /// fmi2Reset: back to the state right after fmi2Instantiate.
+    /// fmi2Reset: back to the state right after fmi2Instantiate (start values, no
+    /// simulation, time 0); the logging settings are kept.
     pub fn reset(&mut self) -> fmi2Status {
         self.values = self.model.table.start_values();
         self.sim = None;
@@ -416,13 +427,6 @@ impl Instance {
             if let (Some(x), Some(min)) = (number, v.min) {
                 if x < min {
                     return Err(format!("'{}' = {x} is below its minimum {min}", v.name));
-                }
-            }
-            if v.binding == Binding::Parameter(Parameter::VtkDir) {
-                if let Value::String(s) = value {
-                    if s.contains('\0') {
-                        return Err("vtk_dir contains a NUL character".into());
-                    }
                 }
             }
             idx.push(i);
