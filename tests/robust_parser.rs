@@ -1,6 +1,6 @@
 //! Robustness of the aircraft and airfoil parsers (issue 6, "Fuzzing" and "Degenerate
-//! geometry"): replays the fuzz regressions and seeds, runs a short deterministic random
-//! search with the fuzz oracles, and checks that each kind of degenerate geometry the
+//! geometry"): a short deterministic random search with the fuzz oracles (the fuzz
+//! regressions are replayed by tests/robust_fuzz_replay.rs), and checks that each kind of degenerate geometry the
 //! issue names is refused with a message naming the key and its line.
 
 mod robust_oracle;
@@ -20,41 +20,6 @@ fn files_in(dir: &str) -> Vec<PathBuf> {
     v.retain(|p| p.is_file() && p.file_name().is_some_and(|n| n != ".gitkeep"));
     v.sort();
     v
-}
-
-/// Every input a fuzz run once crashed on (fuzz/regressions/<target>/), and the seeds,
-/// passes its oracle.
-#[test]
-fn fuzz_regressions_and_seeds_replay() {
-    let mut n = 0;
-    for f in files_in("aircraft")
-        .into_iter()
-        .chain(files_in("fuzz/regressions/aircraft_text"))
-    {
-        let bytes = std::fs::read(&f).unwrap();
-        if let Ok(text) = std::str::from_utf8(&bytes) {
-            robust_oracle::aircraft(text, Path::new(DATA));
-        }
-        n += 1;
-    }
-    for f in files_in("fuzz/regressions/aircraft_values") {
-        let bytes = std::fs::read(&f).unwrap();
-        robust_oracle::aircraft(
-            &robust_oracle::structured_aircraft(&mut Bytes(&bytes)),
-            Path::new(DATA),
-        );
-        n += 1;
-    }
-    for f in files_in(DATA)
-        .into_iter()
-        .chain(files_in("fuzz/regressions/airfoil_dat"))
-    {
-        if let Ok(text) = std::str::from_utf8(&std::fs::read(&f).unwrap()) {
-            robust_oracle::dat(text);
-        }
-        n += 1;
-    }
-    assert!(n >= 6, "seeds missing");
 }
 
 /// xorshift64: a reproducible stream of bytes for the random search.

@@ -4,13 +4,20 @@
 //!
 //! An oracle takes any input and panics only when the library breaks one of the promises
 //! of issue 6: an aircraft or airfoil file either gives a usable result (finite,
-//! non-degenerate, internally consistent) or a one-line error that names the file. The
+//! non-degenerate, internally consistent) or a one-line error that names the file; an
+//! FMI call sequence gets a valid fmi2Status for every call and finite outputs. The
 //! library itself must never panic; a panic inside it shows up as a crash of the fuzz
 //! target or a failing test, which is the point.
 
 #![allow(dead_code)] // each includer uses a subset
 
-use std::path::Path;
+use std::ffi::CString;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+use uvlm::fmi::exports::*;
+use uvlm::fmi::model::AIRCRAFT_MANIFEST;
+use uvlm::fmi::types::*;
+use uvlm::fmi::Model;
 use uvlm::geometry::airfoil::camber_from_dat;
 use uvlm::geometry::{Aircraft, Camber};
 use uvlm::lattice::Lattice;
@@ -272,4 +279,219 @@ pub fn structured_aircraft(b: &mut Bytes<'_>) -> String {
         }
     }
     t
+}
+
+struct FmiSetup {
+    guid: CString,
+    uri: CString,
+    n_vars: u32,
+    step: f64,
+}
+
+fn fmi_setup() -> &'static FmiSetup {
+    static S: OnceLock<FmiSetup> = OnceLock::new();
+    S.get_or_init(|| {
+        let dir: PathBuf =
+            std::env::temp_dir().join(format!("uvlm-fuzz-fmi-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("tiny.toml"), include_str!("../../fuzz/tiny.toml")).unwrap();
+        std::fs::write(dir.join(AIRCRAFT_MANIFEST), "tiny.toml\n").unwrap();
+        let model = Model::load(&dir.join("tiny.toml")).unwrap();
+        FmiSetup {
+            guid: CString::new(model.guid.clone()).unwrap(),
+            uri: CString::new(format!("file://{}", dir.display())).unwrap(),
+            n_vars: model.table.variables.len() as u32,
+            step: model.step_size,
+        }
+    })
+}
+
+fn valid(status: fmi2Status) {
+    assert!((FMI2_OK..=FMI2_FATAL).contains(&status), "status {status}");
+}
+
+/// One FMI call sequence decoded from `data` (see fuzz/fuzz_targets/fmi_calls.rs);
+/// returns the number of successful fmi2DoStep calls.
+pub fn fmi_sequence(data: &[u8]) -> usize {
+    let s = fmi_setup();
+    let mut b = Bytes(data);
+    let name = CString::new("fuzz").unwrap();
+    let callbacks = fmi2CallbackFunctions {
+        logger: None,
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: std::ptr::null_mut(),
+    };
+    let c = unsafe {
+        fmi2Instantiate(
+            name.as_ptr(),
+            FMI2_CO_SIMULATION,
+            s.guid.as_ptr(),
+            s.uri.as_ptr(),
+            &callbacks,
+            0,
+            (b.u8() & 1) as i32,
+        )
+    };
+    assert!(!c.is_null());
+    let mut states: Vec<fmi2FMUstate> = Vec::new();
+    let mut blobs: Vec<Vec<fmi2Byte>> = Vec::new();
+    let mut time = 0.0;
+    let mut stepped = 0;
+    let empty = CString::new("").unwrap();
+    for _ in 0..48 {
+        if b.0.is_empty() {
+            break;
+        }
+        let vr = if b.u8() % 8 == 0 {
+            s.n_vars + b.below(4) as u32
+        } else {
+            b.below(s.n_vars as usize) as u32
+        };
+        let status = unsafe {
+            match b.u8() % 28 {
+                0 => fmi2SetupExperiment(c, 0, 0.0, b.number(0.0), 0, 0.0),
+                1 => fmi2EnterInitializationMode(c),
+                2 => fmi2ExitInitializationMode(c),
+                3 | 4 => {
+                    let x = b.number(20.0);
+                    let vrs = [vr, b.below(s.n_vars as usize) as u32];
+                    let xs = [x, b.number(1.0)];
+                    let n = 1 + b.below(2);
+                    if b.u8() % 16 == 0 {
+                        fmi2SetReal(c, vrs.as_ptr(), n, std::ptr::null())
+                    } else {
+                        fmi2SetReal(c, vrs.as_ptr(), n, xs.as_ptr())
+                    }
+                }
+                5 => {
+                    let v = [0, 1, 2, 3, -1, 1000, i32::MAX, i32::MIN][b.below(8)];
+                    fmi2SetInteger(c, &vr, 1, &v)
+                }
+                6 => fmi2SetBoolean(c, &vr, 1, &(b.below(3) as i32)),
+                7 => fmi2SetString(c, &vr, 1, &empty.as_ptr()),
+                8 => {
+                    let mut out = [0.0f64; 3];
+                    let vrs = [vr, b.below(s.n_vars as usize) as u32, 0];
+                    let st = fmi2GetReal(c, vrs.as_ptr(), 3, out.as_mut_ptr());
+                    if st == FMI2_OK {
+                        assert!(out.iter().all(|x| x.is_finite()), "{out:?}");
+                    }
+                    st
+                }
+                9 => {
+                    let mut i = 0;
+                    let mut bl = 0;
+                    let mut st: fmi2String = std::ptr::null();
+                    valid(fmi2GetInteger(c, &vr, 1, &mut i));
+                    valid(fmi2GetBoolean(c, &vr, 1, &mut bl));
+                    fmi2GetString(c, &vr, 1, &mut st)
+                }
+                10..=13 => {
+                    let h = match b.u8() % 6 {
+                        0 => b.number(s.step),
+                        1 => s.step * (1.0 + b.u8() as f64 / 32.0),
+                        _ => s.step,
+                    };
+                    let t = if b.u8() % 16 == 0 {
+                        b.number(time)
+                    } else {
+                        time
+                    };
+                    let st = fmi2DoStep(c, t, h, 1);
+                    if st == FMI2_OK {
+                        time = t + h;
+                        stepped += 1;
+                    }
+                    st
+                }
+                22..=27 => {
+                    // drive the life cycle forward, so that the random calls also
+                    // meet the initialised and stepping states
+                    valid(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0));
+                    valid(fmi2EnterInitializationMode(c));
+                    valid(fmi2ExitInitializationMode(c));
+                    let st = fmi2DoStep(c, time, s.step, 1);
+                    if st == FMI2_OK {
+                        time += s.step;
+                        stepped += 1;
+                    }
+                    st
+                }
+                14 => {
+                    time = 0.0;
+                    fmi2Reset(c)
+                }
+                15 => fmi2Terminate(c),
+                16 => {
+                    let mut st: fmi2FMUstate = std::ptr::null_mut();
+                    let r = fmi2GetFMUstate(c, &mut st);
+                    if r == FMI2_OK {
+                        states.push(st);
+                    }
+                    r
+                }
+                17 if !states.is_empty() => {
+                    let r = fmi2SetFMUstate(c, states[b.below(states.len())]);
+                    let mut t = 0.0;
+                    if r == FMI2_OK
+                        && fmi2GetRealStatus(c, FMI2_LAST_SUCCESSFUL_TIME, &mut t) == FMI2_OK
+                    {
+                        time = t;
+                    }
+                    r
+                }
+                18 if !states.is_empty() => {
+                    let st = states[b.below(states.len())];
+                    let mut size = 0usize;
+                    let r = fmi2SerializedFMUstateSize(c, st, &mut size);
+                    if r != FMI2_OK {
+                        r
+                    } else {
+                        let mut bytes = vec![0 as fmi2Byte; size];
+                        let r = fmi2SerializeFMUstate(c, st, bytes.as_mut_ptr(), size);
+                        blobs.push(bytes);
+                        r
+                    }
+                }
+                19 if !blobs.is_empty() => {
+                    let mut bytes = blobs[b.below(blobs.len())].clone();
+                    match b.u8() % 4 {
+                        0 if !bytes.is_empty() => {
+                            let i = b.below(bytes.len());
+                            bytes[i] ^= b.u8() as fmi2Byte;
+                        }
+                        1 => bytes.truncate(b.below(bytes.len() + 1)),
+                        _ => {}
+                    }
+                    let mut st: fmi2FMUstate = std::ptr::null_mut();
+                    let r = fmi2DeSerializeFMUstate(c, bytes.as_ptr(), bytes.len(), &mut st);
+                    if r == FMI2_OK {
+                        states.push(st);
+                    }
+                    r
+                }
+                20 if !states.is_empty() => {
+                    let i = b.below(states.len());
+                    let mut st = states.swap_remove(i);
+                    fmi2FreeFMUstate(c, &mut st)
+                }
+                _ => {
+                    let mut t = 0.0;
+                    let mut st = 0;
+                    valid(fmi2GetStatus(c, b.below(5) as i32, &mut st));
+                    fmi2GetRealStatus(c, b.below(5) as i32, &mut t)
+                }
+            }
+        };
+        valid(status);
+    }
+    unsafe {
+        for mut st in states {
+            valid(fmi2FreeFMUstate(c, &mut st));
+        }
+        fmi2FreeInstance(c);
+    }
+    stepped
 }
