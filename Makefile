@@ -27,7 +27,7 @@ $(VENV)/.installed: tests/python/requirements.txt
 ## The FMU of the default aircraft (and the uvlm command line).
 fmu: deps
 	$(CARGO) build --release --workspace --bins --lib
-	$(CARGO) run --release -q -p fmu-build -- --aircraft $(AIRCRAFT) --output $(FMU)
+	target/release/fmu-build --aircraft $(AIRCRAFT) --output $(FMU) --library target/release/libuvlm.so
 
 rust-test: deps
 	$(CARGO) test --workspace --release
