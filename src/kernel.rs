@@ -238,7 +238,7 @@ pub struct Field {
 }
 
 /// Target points evaluated together, one per SIMD lane.
-const LANES: usize = 4;
+pub(crate) const LANES: usize = 4;
 
 impl Field {
     pub fn with_capacity(n: usize) -> Field {
@@ -288,6 +288,35 @@ impl Field {
         self.g.len()
     }
 
+    pub(crate) fn a(&self, j: usize) -> Vec3 {
+        Vec3::new(self.ax[j], self.ay[j], self.az[j])
+    }
+
+    pub(crate) fn b(&self, j: usize) -> Vec3 {
+        Vec3::new(self.bx[j], self.by[j], self.bz[j])
+    }
+
+    /// Strength / (4 pi) of segment j.
+    pub(crate) fn g(&self, j: usize) -> f64 {
+        self.g[j]
+    }
+
+    /// The segments in the order `order` (a permutation of 0..len).
+    pub(crate) fn permuted(&self, order: &[usize]) -> Field {
+        let p = |v: &Vec<f64>| order.iter().map(|&j| v[j]).collect();
+        Field {
+            ax: p(&self.ax),
+            ay: p(&self.ay),
+            az: p(&self.az),
+            bx: p(&self.bx),
+            by: p(&self.by),
+            bz: p(&self.bz),
+            g: p(&self.g),
+            len: p(&self.len),
+            eps: p(&self.eps),
+        }
+    }
+
     pub fn is_empty(&self) -> bool {
         self.g.is_empty()
     }
@@ -318,7 +347,8 @@ impl Field {
                         py[l] = q.y;
                         pz[l] = q.z;
                     }
-                    let v = self.lanes(&px, &py, &pz, &core, 0..self.len(), k == 0.0);
+                    let core = if k == 0.0 { None } else { Some(&core[..]) };
+                    let v = self.lanes(&px, &py, &pz, core, 0..self.len());
                     for (l, o) in o.iter_mut().enumerate() {
                         *o = Vec3::new(v[0][l], v[1][l], v[2][l]);
                     }
@@ -329,55 +359,61 @@ impl Field {
 
     /// Sum over the segments `range` at `LANES` points (dispatches to an AVX2 build
     /// of the same code where the processor has it; same operations, same result).
-    fn lanes(
+    pub(crate) fn lanes(
         &self,
         px: &[f64; LANES],
         py: &[f64; LANES],
         pz: &[f64; LANES],
-        core: &[f64],
+        core: Option<&[f64]>,
         range: std::ops::Range<usize>,
-        no_core: bool,
     ) -> [[f64; LANES]; 3] {
         #[cfg(target_arch = "x86_64")]
         {
             if std::arch::is_x86_feature_detected!("avx2") {
                 // SAFETY: the processor supports AVX2 (checked just above).
-                return unsafe { self.lanes_avx2(px, py, pz, core, range, no_core) };
+                return unsafe {
+                    match core {
+                        Some(c) => self.lanes_avx2::<false>(px, py, pz, c, range),
+                        None => self.lanes_avx2::<true>(px, py, pz, &[], range),
+                    }
+                };
             }
         }
-        self.lanes_generic(px, py, pz, core, range, no_core)
+        match core {
+            Some(c) => self.lanes_generic::<false>(px, py, pz, c, range),
+            None => self.lanes_generic::<true>(px, py, pz, &[], range),
+        }
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn lanes_avx2(
+    unsafe fn lanes_avx2<const NO_CORE: bool>(
         &self,
         px: &[f64; LANES],
         py: &[f64; LANES],
         pz: &[f64; LANES],
         core: &[f64],
         range: std::ops::Range<usize>,
-        no_core: bool,
     ) -> [[f64; LANES]; 3] {
-        self.lanes_generic(px, py, pz, core, range, no_core)
+        self.lanes_generic::<NO_CORE>(px, py, pz, core, range)
     }
 
     #[inline(always)]
-    fn lanes_generic(
+    fn lanes_generic<const NO_CORE: bool>(
         &self,
         px: &[f64; LANES],
         py: &[f64; LANES],
         pz: &[f64; LANES],
         core: &[f64],
         range: std::ops::Range<usize>,
-        no_core: bool,
     ) -> [[f64; LANES]; 3] {
         let mut acc = [[0.0; LANES]; 3];
         for j in range {
             let (ax, ay, az) = (self.ax[j], self.ay[j], self.az[j]);
             let (bx, by, bz) = (self.bx[j], self.by[j], self.bz[j]);
             let (rx, ry, rz) = (bx - ax, by - ay, bz - az);
-            let (g, len, c) = (self.g[j], self.len[j], core[j]);
+            let (g, len) = (self.g[j], self.len[j]);
+            let c = if NO_CORE { 0.0 } else { core[j] };
             for l in 0..LANES {
                 let (x1, y1, z1) = (px[l] - ax, py[l] - ay, pz[l] - az);
                 let (x2, y2, z2) = (px[l] - bx, py[l] - by, pz[l] - bz);
@@ -388,7 +424,7 @@ impl Field {
                 let n1 = (x1 * x1 + y1 * y1 + z1 * z1).sqrt();
                 let n2 = (x2 * x2 + y2 * y2 + z2 * z2).sqrt();
                 let cn = c2.sqrt();
-                let d = if no_core { c2 } else { (cn + c) * (cn + c) };
+                let d = if NO_CORE { c2 } else { (cn + c) * (cn + c) };
                 let t = (rx * x1 + ry * y1 + rz * z1) * n2 - (rx * x2 + ry * y2 + rz * z2) * n1;
                 let s = g * t / (n1 * n2 * d);
                 let valid = n1 >= CUTOFF && n2 >= CUTOFF && cn >= CUTOFF * len;
@@ -408,6 +444,8 @@ impl Field {
 pub enum Sources {
     Direct(Segments),
     Fast(Field),
+    /// Segments without core (k = 0 only) in a treecode.
+    Tree(crate::treecode::Tree),
 }
 
 impl Sources {
@@ -415,14 +453,17 @@ impl Sources {
         match self {
             Sources::Direct(s) => s.is_empty(),
             Sources::Fast(f) => f.is_empty(),
+            Sources::Tree(t) => t.is_empty(),
         }
     }
 
-    /// Velocities induced at `points`, cores `k * eps`.
+    /// Velocities induced at `points`, cores `k * eps` (a tree ignores `k`: it is
+    /// built only for k = 0).
     pub fn induced(&self, points: &[Vec3], k: f64) -> Vec<Vec3> {
         match self {
             Sources::Direct(s) => induced(points, s, k),
             Sources::Fast(f) => f.induced(points, k),
+            Sources::Tree(t) => t.induced(points),
         }
     }
 }

@@ -23,6 +23,7 @@ pub mod motion;
 pub mod simulation;
 pub mod steady;
 pub mod trefftz;
+pub mod treecode;
 pub mod wake;
 
 pub mod fmi;

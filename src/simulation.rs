@@ -18,6 +18,7 @@ use crate::kinematics::{self, body_to_earth, Deformation, FlightCondition, Place
 use crate::lattice::Lattice;
 use crate::loads::{self, PanelLoads};
 use crate::steady;
+use crate::treecode::Tree;
 use crate::wake::Wake;
 use crate::Vec3;
 use nalgebra::{Dyn, Matrix3, LU};
@@ -260,6 +261,10 @@ pub struct StepTimings {
 /// Induced velocity at a wake vertex above this multiple of the airspeed means the
 /// free wake is blowing up.
 const WAKE_BLOWUP: f64 = 50.0;
+
+fn tree_theta() -> f64 {
+    std::env::var("UVLM_THETA").ok().and_then(|s| s.parse().ok()).unwrap_or(0.2)
+}
 
 /// Length of the initial discrete wake of a steady start with unlimited rows, in
 /// reference spans.
@@ -689,6 +694,9 @@ impl Simulation {
     fn wake_sources(&self) -> Sources {
         match self.evaluation {
             Evaluation::Direct => Sources::Direct(self.wake.segments()),
+            Evaluation::Fast if self.settings.k_wake == 0.0 && tree_theta() > 0.0 => {
+                Sources::Tree(Tree::new(self.wake.field(), tree_theta()))
+            }
             Evaluation::Fast => Sources::Fast(self.wake.field()),
         }
     }

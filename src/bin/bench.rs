@@ -42,6 +42,15 @@ fn flight(speed: f64, alpha_deg: f64, n_controls: usize) -> Inputs {
     i
 }
 
+/// CPU time of this process (all threads, user + system).
+fn cpu_time() -> Duration {
+    // SAFETY: getrusage only writes the struct it is given.
+    let mut u: libc::rusage = unsafe { std::mem::zeroed() };
+    unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) };
+    let t = |v: libc::timeval| Duration::new(v.tv_sec as u64, v.tv_usec as u32 * 1000);
+    t(u.ru_utime) + t(u.ru_stime)
+}
+
 /// Resident set size [MiB] of this process.
 fn rss_mib() -> f64 {
     let statm = std::fs::read_to_string("/proc/self/statm").unwrap_or_default();
@@ -55,6 +64,8 @@ fn rss_mib() -> f64 {
 
 struct Run {
     per_step: Vec<Duration>,
+    /// CPU time (all threads) over all steps.
+    cpu: Duration,
     timings: StepTimings,
     loads: Vec<Loads>,
     wake_panels: usize,
@@ -87,6 +98,7 @@ fn run(
     let mut per_step = Vec::with_capacity(steps);
     let mut loads = Vec::with_capacity(steps);
     let mut rss = (0.0, 0.0);
+    let cpu0 = cpu_time();
     for k in 1..=steps {
         sim.set_inputs(&inputs(k)).expect("inputs");
         let t = Instant::now();
@@ -98,6 +110,7 @@ fn run(
     }
     rss.1 = rss_mib();
     Run {
+        cpu: cpu_time() - cpu0,
         per_step,
         timings: *sim.timings(),
         loads,
@@ -126,9 +139,10 @@ fn report(label: &str, r: &Run) {
     let early = mean_ms(&r.per_step[..tenth]);
     let late = mean_ms(&r.per_step[n - tenth..]);
     println!(
-        "{label}: {n} steps, {:.3} ms/step (first tenth {early:.3}, last tenth {late:.3}, ratio {:.3}), \
+        "{label}: {n} steps, {:.3} ms/step wall, {:.3} ms/step CPU (first tenth {early:.3}, last tenth {late:.3}, ratio {:.3}), \
          {} wake panels, RSS {:.1} -> {:.1} MiB",
         mean_ms(&r.per_step),
+        ms(r.cpu) / n as f64,
         late / early,
         r.wake_panels,
         r.rss.0,
@@ -178,9 +192,11 @@ fn scaled(steps: usize, scale: f64) -> usize {
 
 fn main() {
     let args = Args::parse();
+    let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
     println!(
-        "uvlm bench: {} threads, {}",
+        "uvlm bench: {} threads, load average {}, {}",
         rayon::current_num_threads(),
+        load.split_whitespace().take(3).collect::<Vec<_>>().join(" "),
         std::fs::read_to_string("/proc/cpuinfo")
             .ok()
             .and_then(
