@@ -132,21 +132,19 @@ impl Rings {
 
 /// Influence matrix a_ij = w_ij . n_i (Eq. 3.12): velocity of ring j with unit
 /// strength at collocation point i, without core (wing on wing, 3.3.6).
+/// Vectorised over the collocation points ([`kernel::Field::ring_sums`]); every
+/// entry is the four-segment sum of [`kernel::ring`] (same law and cut-off,
+/// rounding of the last bits aside).
 pub fn matrix(rings: &Rings) -> DMatrix<f64> {
     let n = rings.len();
-    let rows: Vec<Vec<f64>> = (0..n)
-        .into_par_iter()
-        .map(|i| {
-            let p = &rings.colloc[i];
-            let nrm = &rings.normal[i];
-            rings
-                .corners
-                .iter()
-                .map(|c| kernel::ring(p, c, 1.0, 0.0).dot(nrm))
-                .collect()
-        })
-        .collect();
-    DMatrix::from_fn(n, n, |i, j| rows[i][j])
+    let mut field = kernel::Field::with_capacity(4 * n);
+    for c in &rings.corners {
+        for e in 0..4 {
+            field.push_unchecked(&c[e], &c[(e + 1) % 4], 1.0, 0.0);
+        }
+    }
+    let v = field.ring_sums(&rings.colloc);
+    DMatrix::from_fn(n, n, |i, j| v[i][j].dot(&rings.normal[i]))
 }
 
 /// Adds to the column of each strip's trailing-edge panel the normal velocity its

@@ -274,6 +274,40 @@ impl Field {
         self.eps.push(eps);
     }
 
+    /// Adds the segment `a -> b` even when its strength or length is zero (keeps
+    /// the positions of [`Field::ring_sums`]; a zero-length segment induces nothing
+    /// through the cut-off).
+    pub fn push_unchecked(&mut self, a: &Vec3, b: &Vec3, gamma: f64, eps: f64) {
+        self.ax.push(a.x);
+        self.ay.push(a.y);
+        self.az.push(a.z);
+        self.bx.push(b.x);
+        self.by.push(b.y);
+        self.bz.push(b.z);
+        self.g.push(gamma / FOUR_PI);
+        self.len.push((b - a).norm());
+        self.eps.push(eps);
+    }
+
+    /// For every point, the velocity of each consecutive group of four segments
+    /// (a ring pushed edge by edge), without core: `out[i][j]` = ring j at point i.
+    pub fn ring_sums(&self, points: &[Vec3]) -> Vec<Vec<Vec3>> {
+        let rings = self.len() / 4;
+        let mut out = vec![vec![Vec3::zeros(); rings]; points.len()];
+        out.par_chunks_mut(LANES)
+            .zip(points.par_chunks(LANES))
+            .for_each(|(o, p)| {
+                let (px, py, pz) = lanes_of(p);
+                for j in 0..rings {
+                    let v = self.lanes(&px, &py, &pz, None, 4 * j..4 * j + 4);
+                    for (l, o) in o.iter_mut().enumerate() {
+                        o[j] = Vec3::new(v[0][l], v[1][l], v[2][l]);
+                    }
+                }
+            });
+        out
+    }
+
     /// The segments of `segments` with every vertex mapped by `f` (a change of frame).
     pub fn from_segments(segments: &Segments, f: impl Fn(&Vec3) -> Vec3) -> Field {
         let v: Vec<Vec3> = segments.vertices.iter().map(f).collect();
@@ -339,14 +373,7 @@ impl Field {
             .zip(points.par_chunks(16 * LANES))
             .for_each(|(o, p)| {
                 for (o, p) in o.chunks_mut(LANES).zip(p.chunks(LANES)) {
-                    let mut px = [0.0; LANES];
-                    let mut py = [0.0; LANES];
-                    let mut pz = [0.0; LANES];
-                    for (l, q) in p.iter().enumerate() {
-                        px[l] = q.x;
-                        py[l] = q.y;
-                        pz[l] = q.z;
-                    }
+                    let (px, py, pz) = lanes_of(p);
                     let core = if k == 0.0 { None } else { Some(&core[..]) };
                     let v = self.lanes(&px, &py, &pz, core, 0..self.len());
                     for (l, o) in o.iter_mut().enumerate() {
@@ -427,7 +454,7 @@ impl Field {
                 let d = if NO_CORE { c2 } else { (cn + c) * (cn + c) };
                 let t = (rx * x1 + ry * y1 + rz * z1) * n2 - (rx * x2 + ry * y2 + rz * z2) * n1;
                 let s = g * t / (n1 * n2 * d);
-                let valid = n1 >= CUTOFF && n2 >= CUTOFF && cn >= CUTOFF * len;
+                let valid = n1 >= CUTOFF && n2 >= CUTOFF && cn >= CUTOFF * len && len > 0.0;
                 let s = if valid { s } else { 0.0 };
                 acc[0][l] += cx * s;
                 acc[1][l] += cy * s;
@@ -436,6 +463,20 @@ impl Field {
         }
         acc
     }
+}
+
+/// Coordinates of up to `LANES` points, one per lane; unused lanes repeat the
+/// first point (their results are dropped).
+pub(crate) fn lanes_of(p: &[Vec3]) -> ([f64; LANES], [f64; LANES], [f64; LANES]) {
+    let mut px = [p[0].x; LANES];
+    let mut py = [p[0].y; LANES];
+    let mut pz = [p[0].z; LANES];
+    for (l, q) in p.iter().enumerate() {
+        px[l] = q.x;
+        py[l] = q.y;
+        pz[l] = q.z;
+    }
+    (px, py, pz)
 }
 
 /// Induced-velocity sources in one of the two evaluations: the indexed direct sum

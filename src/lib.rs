@@ -22,8 +22,8 @@ pub mod loads;
 pub mod motion;
 pub mod simulation;
 pub mod steady;
-pub mod trefftz;
 pub mod treecode;
+pub mod trefftz;
 pub mod wake;
 
 pub mod fmi;

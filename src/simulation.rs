@@ -262,9 +262,12 @@ pub struct StepTimings {
 /// free wake is blowing up.
 const WAKE_BLOWUP: f64 = 50.0;
 
-fn tree_theta() -> f64 {
-    std::env::var("UVLM_THETA").ok().and_then(|s| s.parse().ok()).unwrap_or(0.2)
-}
+/// Opening angles of the wake treecode (see `treecode` for the error bound), chosen
+/// by measurement (docs/performance.md): the wake inwash on the wing enters the
+/// loads directly and gets the tight one; the wake's self-induced motion enters
+/// them only through the wake geometry, one step's error times dt.
+const THETA_INWASH: f64 = 0.12;
+const THETA_CONVECTION: f64 = 0.3;
 
 /// Length of the initial discrete wake of a steady start with unlimited rows, in
 /// reference spans.
@@ -499,7 +502,7 @@ impl Simulation {
         // 1. convect the wake with the velocities at t_n
         let clock = Instant::now();
         if !self.wake.is_empty() {
-            let v = self.wake_velocities(&flight, &self.wake_sources())?;
+            let v = self.wake_velocities(&flight, &self.wake_sources(THETA_CONVECTION))?;
             self.wake.convect(&v, dt);
         }
         self.timings.wake_convection += clock.elapsed();
@@ -538,7 +541,7 @@ impl Simulation {
         self.timings.wake_convection += clock.elapsed();
         // 4. solve
         let clock = Instant::now();
-        let wake_segments = self.wake_sources();
+        let wake_segments = self.wake_sources(THETA_INWASH);
         let vw_colloc = self.wake_induced(&self.rings().colloc, &wake_segments);
         let points = loads::load_points(self.rings());
         let vw_loads = self.wake_induced(&points, &wake_segments);
@@ -691,11 +694,11 @@ impl Simulation {
     }
 
     /// The wake's segments (earth frame) in the selected evaluation.
-    fn wake_sources(&self) -> Sources {
+    fn wake_sources(&self, theta: f64) -> Sources {
         match self.evaluation {
             Evaluation::Direct => Sources::Direct(self.wake.segments()),
-            Evaluation::Fast if self.settings.k_wake == 0.0 && tree_theta() > 0.0 => {
-                Sources::Tree(Tree::new(self.wake.field(), tree_theta()))
+            Evaluation::Fast if self.settings.k_wake == 0.0 && theta > 0.0 => {
+                Sources::Tree(Tree::new(self.wake.field(), theta))
             }
             Evaluation::Fast => Sources::Fast(self.wake.field()),
         }

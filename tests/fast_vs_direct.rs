@@ -45,7 +45,10 @@ fn run(evaluation: Evaluation, steps: usize) -> (Simulation, Vec<Loads>) {
 fn relative(a: &Loads, b: &Loads) -> f64 {
     let rel = |x: &[f64; 3], y: &[f64; 3]| {
         let scale = x.iter().map(|v| v.abs()).fold(0.0, f64::max);
-        x.iter().zip(y).map(|(p, q)| (p - q).abs() / scale).fold(0.0, f64::max)
+        x.iter()
+            .zip(y)
+            .map(|(p, q)| (p - q).abs() / scale)
+            .fold(0.0, f64::max)
     };
     rel(&a.force, &b.force).max(rel(&a.moment, &b.moment))
 }

@@ -196,7 +196,10 @@ fn main() {
     println!(
         "uvlm bench: {} threads, load average {}, {}",
         rayon::current_num_threads(),
-        load.split_whitespace().take(3).collect::<Vec<_>>().join(" "),
+        load.split_whitespace()
+            .take(3)
+            .collect::<Vec<_>>()
+            .join(" "),
         std::fs::read_to_string("/proc/cpuinfo")
             .ok()
             .and_then(
