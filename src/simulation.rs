@@ -147,6 +147,27 @@ pub fn validate_inputs(lattice: &Lattice, inputs: &Inputs) -> Result<()> {
     Ok(())
 }
 
+/// Checks that a deformation gives one finite displacement and velocity per panel.
+fn check_deformation(lattice: &Lattice, d: &Deformation) -> Result<()> {
+    let n = lattice.panels.len();
+    if d.displacement.len() != n || d.velocity.len() != n {
+        return Err(Error::Value(format!(
+            "the deformation gives {} displacements and {} velocities for {n} panels",
+            d.displacement.len(),
+            d.velocity.len()
+        )));
+    }
+    if d.displacement
+        .iter()
+        .chain(&d.velocity)
+        .flatten()
+        .any(|v| !v.iter().all(|x| x.is_finite()))
+    {
+        return Err(Error::Value("the deformation is not finite".into()));
+    }
+    Ok(())
+}
+
 /// Checks that a named setting is finite and > 0.
 pub fn validate_positive(name: &str, x: f64) -> Result<()> {
     if x.is_finite() && x > 0.0 {
@@ -273,6 +294,14 @@ const THETA_CONVECTION: f64 = 0.3;
 /// reference spans.
 const STEADY_START_SPANS: f64 = 20.0;
 
+/// Most wake rows a simulation may be asked to hold at once (`max_wake_rows`, or the
+/// rows of a steady start's initial wake). The memory of the wake and the cost of a
+/// free-wake step grow with the rows (the latter with their square); far beyond this
+/// a step takes hours or the allocation fails and aborts the process (a master
+/// passing h = 1e-12 s to a steady start with unlimited rows asked for 10^12 rows),
+/// so such a request is refused with a message instead.
+pub const MAX_WAKE_ROWS: usize = 10_000;
+
 impl Simulation {
     /// Build a simulation of `lattice` with `settings` (checked: finite, positive
     /// density, non-negative core factors, ...). Inputs start at rest.
@@ -288,6 +317,12 @@ impl Simulation {
                     "{name} = {k} must be finite and >= 0"
                 )));
             }
+        }
+        if settings.max_wake_rows > MAX_WAKE_ROWS {
+            return Err(Error::Value(format!(
+                "max_wake_rows = {} exceeds the limit of {MAX_WAKE_ROWS} rows (0 = unlimited)",
+                settings.max_wake_rows
+            )));
         }
         if lattice.panels.is_empty() || lattice.strips.is_empty() {
             return Err(Error::Geometry(format!(
@@ -362,28 +397,20 @@ impl Simulation {
     /// the next step like the inputs.
     pub fn set_deformation(&mut self, deformation: Option<Deformation>) -> Result<()> {
         if let Some(d) = &deformation {
-            let n = self.lattice.panels.len();
-            if d.displacement.len() != n || d.velocity.len() != n {
-                return Err(Error::Value(format!(
-                    "the deformation gives {} displacements and {} velocities for {n} panels",
-                    d.displacement.len(),
-                    d.velocity.len()
-                )));
-            }
-            if d.displacement
-                .iter()
-                .chain(&d.velocity)
-                .flatten()
-                .any(|v| !v.iter().all(|x| x.is_finite()))
-            {
-                return Err(Error::Value("the deformation is not finite".into()));
-            }
+            check_deformation(&self.lattice, d)?;
         }
         self.deformation = deformation;
         Ok(())
     }
     /// Solve at the current time for the current inputs (steady start or impulsive
     /// start per the settings) and return the loads; call once before `step`.
+    ///
+    /// Steady start: the loads of [`steady::solve`]; the discrete wake is laid at the
+    /// first step (when dt is known). Impulsive start (also used when a deformation
+    /// is set, which the steady solution does not model): no wake, the rings close
+    /// at the trailing edge (the starting vortex); the loads are the circulatory
+    /// ones at t = 0+ (the added-mass impulse of a truly impulsive start is a delta
+    /// function; the first step's dSigma/dt carries the jump from this state).
     pub fn initialize(&mut self) -> Result<Loads> {
         let flight = FlightCondition::of(&self.inputs)?;
         self.time = 0.0;
@@ -400,7 +427,7 @@ impl Simulation {
             self.delta_cp = s.delta_cp;
         } else {
             // Impulsive start: no wake yet; the rings close at the trailing edge
-            // (the starting vortex), hence the large first lift (thesis Fig. 4.4).
+            // (the starting vortex); the circulatory loads at t = 0+ (see above).
             let zeros = vec![Vec3::zeros(); self.rings().len()];
             let rhs = self.rhs(&zeros, None);
             self.gamma = influence::solve(self.lu.as_ref().expect("factored"), &rhs)?;
@@ -480,6 +507,101 @@ impl Simulation {
     /// Number of wake vortex rings currently held.
     pub fn wake_panels(&self) -> usize {
         self.wake.rings()
+    }
+
+    /// Checks a simulation that comes from outside (a deserialised FMU state) before
+    /// anything indexes into it: settings and inputs as [`Simulation::new`] and
+    /// [`Simulation::set_inputs`] check them, every per-panel, per-strip and
+    /// per-control list of the right length and finite, the rings exactly those the
+    /// lattice, deflections and trailing-edge offset give (with a deformation, their
+    /// layout), and the wake laid out as [`Wake::new`] lays it for this lattice. A
+    /// state this library serialised passes; a forged or damaged one is an
+    /// `Error::Value` naming what does not fit, never a panic or NaN later.
+    pub fn check_restored(&self) -> Result<()> {
+        let bad = |what: String| {
+            Err(Error::Value(format!(
+                "inconsistent simulation state: {what}"
+            )))
+        };
+        let fresh = Simulation::new(self.lattice.clone(), self.settings.clone())?;
+        validate_inputs(&self.lattice, &self.inputs)?;
+        if let Some(d) = &self.deformation {
+            check_deformation(&self.lattice, d)?;
+        }
+        let (n, n_controls) = (self.lattice.panels.len(), self.lattice.controls.len());
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        for (name, v) in [
+            ("deflections", &self.deflections),
+            ("ring deflections", &self.ring_deflections),
+        ] {
+            if v.len() != n_controls || !finite(v) {
+                return bad(format!("{name} {v:?} for {n_controls} controls"));
+            }
+        }
+        for (name, v) in [
+            ("ring strengths", &self.gamma),
+            ("sigma", &self.sigma),
+            ("delta_cp", &self.delta_cp),
+        ] {
+            if !(v.is_empty() || v.len() == n) || !finite(v) {
+                return bad(format!("{} {name} for {n} panels", v.len()));
+            }
+        }
+        if self.started && (self.gamma.len() != n || self.sigma.len() != n) {
+            return bad("a started simulation without ring strengths".into());
+        }
+        let p = &self.placement;
+        if !(self.time.is_finite()
+            && p.r0.iter().chain(p.a_v.iter()).all(|x| x.is_finite())
+            && p.r_ref == self.lattice.reference.point
+            && self
+                .te_offset
+                .is_none_or(|o| o.iter().all(|x| x.is_finite())))
+        {
+            return bad("time, position, attitude or trailing-edge offset".into());
+        }
+        let Some(rings) = &self.rings else {
+            return bad("no vortex rings".into());
+        };
+        let corners = (0..n)
+            .map(|i| self.lattice.deflected_corners(i, &self.ring_deflections))
+            .collect();
+        let expected = Rings::new(
+            &self.lattice,
+            corners,
+            self.te_offset.unwrap_or_else(Vec3::zeros),
+        )?;
+        let same = if self.deformation.is_some() {
+            // built with the displacements of their time: check the layout only
+            rings.upstream == expected.upstream
+                && rings.te_panel == expected.te_panel
+                && [rings.corners.len(), rings.colloc.len(), rings.normal.len()]
+                    .iter()
+                    .chain(&[rings.area.len(), rings.eps.len(), rings.panel_corners.len()])
+                    .all(|&l| l == n)
+                && rings
+                    .corners
+                    .iter()
+                    .chain(&rings.panel_corners)
+                    .flatten()
+                    .chain(&rings.colloc)
+                    .chain(&rings.normal)
+                    .all(|v| v.iter().all(|x| x.is_finite()))
+                && finite(&rings.area)
+                && finite(&rings.eps)
+        } else {
+            *rings == expected
+        };
+        if !same {
+            return bad("the vortex rings are not those of this aircraft".into());
+        }
+        self.wake
+            .check_like(&fresh.wake, self.settings.max_wake_rows)
+            .or_else(|e| bad(format!("wake: {e}")))?;
+        if self.started {
+            check_finite(&self.loads)?;
+        }
+        Ok(())
     }
 
     fn advance(&mut self, dt: f64) -> Result<()> {
@@ -587,8 +709,16 @@ impl Simulation {
         let n_rows = if self.settings.max_wake_rows > 0 {
             self.settings.max_wake_rows
         } else {
-            (STEADY_START_SPANS * self.lattice.reference.span / (flight.airspeed * dt)).ceil()
-                as usize
+            let rows =
+                (STEADY_START_SPANS * self.lattice.reference.span / (flight.airspeed * dt)).ceil();
+            if rows.is_nan() || rows > MAX_WAKE_ROWS as f64 {
+                return Err(Error::Value(format!(
+                    "a steady start with max_wake_rows = 0 (unlimited) lays a wake of \
+                     {STEADY_START_SPANS} spans in rows of V dt: {rows:e} rows at dt = {dt:e} s, \
+                     more than {MAX_WAKE_ROWS}; set max_wake_rows or use a larger step"
+                )));
+            }
+            rows as usize
         };
         let shift = (Vec3::from(self.inputs.wind_ned)
             - self.placement.a_v * Vec3::from(self.inputs.velocity))
@@ -629,7 +759,7 @@ impl Simulation {
     fn build_rings(&mut self) -> Result<()> {
         let corners: Vec<[Vec3; 4]> = (0..self.lattice.panels.len())
             .map(|i| {
-                let mut c = kinematics::deflected_corners(&self.lattice, i, &self.deflections);
+                let mut c = self.lattice.deflected_corners(i, &self.deflections);
                 if let Some(d) = &self.deformation {
                     for (p, u) in c.iter_mut().zip(&d.displacement[i]) {
                         *p += u;
@@ -786,7 +916,8 @@ impl Simulation {
         let mut out = Vec::with_capacity(points.len());
         for (a, b) in vwing.iter().zip(&vwake) {
             let v = a + b;
-            if !(v.norm() < limit) {
+            let speed = v.norm();
+            if speed.is_nan() || speed >= limit {
                 return Err(Error::Solver(format!(
                     "the free wake is blowing up (induced velocity {:.3e} m/s at a wake vertex, \
                      airspeed {:.3} m/s); use larger core factors k_wing/k_wake (thesis 3.3.6), \

@@ -53,6 +53,45 @@ impl Wake {
         }
     }
 
+    /// Checks a deserialised wake against `fresh`, the empty wake [`Wake::new`] gives
+    /// for the same trailing edge: the same vertex sharing and cores, every vertex
+    /// row and strength row of the right length and finite, one strength row between
+    /// each two vertex rows, at most `max_rows` ring rows (0 = unlimited).
+    pub fn check_like(&self, fresh: &Wake, max_rows: usize) -> Result<(), String> {
+        if self.strip_vertices != fresh.strip_vertices
+            || self.n_vertices != fresh.n_vertices
+            || self.eps != fresh.eps
+        {
+            return Err("its layout is not that of this aircraft's trailing edge".into());
+        }
+        if self.rows.len() != self.gamma.len() + 1
+            && !(self.rows.is_empty() && self.gamma.is_empty())
+        {
+            return Err(format!(
+                "{} vertex rows for {} ring rows",
+                self.rows.len(),
+                self.gamma.len()
+            ));
+        }
+        if max_rows > 0 && self.gamma.len() > max_rows {
+            return Err(format!(
+                "{} ring rows, max_wake_rows is {max_rows}",
+                self.gamma.len()
+            ));
+        }
+        let n_strips = self.strip_vertices.len();
+        if self.rows.iter().any(|r| {
+            r.len() != self.n_vertices || !r.iter().all(|v| v.iter().all(|x| x.is_finite()))
+        }) || self
+            .gamma
+            .iter()
+            .any(|g| g.len() != n_strips || !g.iter().all(|x| x.is_finite()))
+        {
+            return Err("a row of the wrong length or with non-finite numbers".into());
+        }
+        Ok(())
+    }
+
     /// Number of wake rings.
     pub fn rings(&self) -> usize {
         self.gamma.len() * self.strip_vertices.len()
@@ -116,13 +155,66 @@ impl Wake {
         }
     }
 
+    /// Checks the internal consistency of a wake (e.g. one read from a saved
+    /// state) for `n_strips` strips: index ranges, row sizes, finite numbers.
+    pub fn check(&self, n_strips: usize) -> Result<(), String> {
+        if self.strip_vertices.len() != n_strips || self.eps.len() != n_strips {
+            return Err(format!(
+                "the wake is laid out for {} strips, the lattice has {n_strips}",
+                self.strip_vertices.len()
+            ));
+        }
+        if self
+            .strip_vertices
+            .iter()
+            .flatten()
+            .any(|&v| v >= self.n_vertices)
+        {
+            return Err("a wake vertex index is out of range".into());
+        }
+        let rings_ok = if self.rows.is_empty() {
+            self.gamma.is_empty()
+        } else {
+            self.gamma.len() + 1 == self.rows.len()
+        };
+        if !rings_ok {
+            return Err(format!(
+                "{} wake vertex rows for {} ring rows",
+                self.rows.len(),
+                self.gamma.len()
+            ));
+        }
+        if self.rows.iter().any(|r| r.len() != self.n_vertices)
+            || self.gamma.iter().any(|g| g.len() != n_strips)
+        {
+            return Err("a wake row has the wrong length".into());
+        }
+        let finite = self
+            .rows
+            .iter()
+            .flatten()
+            .all(|p| p.iter().all(|x| x.is_finite()))
+            && self
+                .gamma
+                .iter()
+                .flatten()
+                .chain(&self.eps)
+                .all(|x| x.is_finite());
+        if !finite {
+            return Err("the wake holds non-finite numbers".into());
+        }
+        Ok(())
+    }
+
     /// Replaces the wake by `rows` with uniform strengths `gamma_te` per strip.
     pub fn lay(&mut self, rows: Vec<Vec<Vec3>>, gamma_te: &[f64]) {
         self.gamma = (1..rows.len()).map(|_| gamma_te.to_vec()).collect();
         self.rows = rows.into();
     }
 
-    fn ring(&self, k: usize, s: usize) -> [Vec3; 4] {
+    /// Corners `[a_k, b_k, b_k+1, a_k+1]` (earth frame) of the ring of ring row `k`
+    /// behind strip `s` (also used to draw the wake, `vtk`).
+    pub fn ring(&self, k: usize, s: usize) -> [Vec3; 4] {
         let [a, b] = self.strip_vertices[s];
         [
             self.rows[k][a],

@@ -137,7 +137,22 @@ fn model_description_is_the_table() {
         .unwrap();
         assert_eq!(packed, std::fs::read(&src).unwrap(), "{rel}");
     }
-    assert!(zip.by_name("documentation/index.html").is_ok());
+    let mut html = String::new();
+    std::io::Read::read_to_string(
+        &mut zip.by_name("documentation/index.html").unwrap(),
+        &mut html,
+    )
+    .unwrap();
+    for v in &fmu.model.table.variables {
+        assert!(
+            html.contains(&format!("<code>{}</code>", v.name)),
+            "{} undocumented",
+            v.name
+        );
+    }
+    for topic in ["Frames and sign conventions", "Behaviour", "Log categories"] {
+        assert!(html.contains(topic), "{topic}");
+    }
 }
 
 #[test]
@@ -417,6 +432,30 @@ fn instantiate_checks_guid_type_and_resources() {
     assert!(log
         .iter()
         .any(|m| m.text.contains("fmuResourceLocation is a null pointer")));
+    // a null instance name: NULL and a message
+    let sink = std::sync::Mutex::new(Vec::new());
+    let cb = callbacks(&sink);
+    let guid_c = CString::new(fmu.model.guid.clone()).unwrap();
+    let uri_c = CString::new(uri.clone()).unwrap();
+    let c = unsafe {
+        (fmu.api.instantiate)(
+            std::ptr::null(),
+            FMI2_CO_SIMULATION,
+            guid_c.as_ptr(),
+            uri_c.as_ptr(),
+            &cb,
+            0,
+            0,
+        )
+    };
+    assert!(c.is_null());
+    let log = sink.lock().unwrap();
+    assert!(
+        log.iter()
+            .any(|m| m.text.contains("instanceName is a null pointer")),
+        "{log:?}"
+    );
+    drop(log);
     // no callbacks at all: NULL, no crash
     let name = CString::new("x").unwrap();
     let guid = CString::new(fmu.model.guid.clone()).unwrap();
@@ -638,4 +677,99 @@ fn string_and_boolean_parameters() {
     assert_eq!(b, FMI2_FALSE);
     assert_eq!(s.set_integer("vtk_every", 0), FMI2_ERROR);
     s.expect_error("below its minimum 1");
+}
+
+#[test]
+fn refused_initial_inputs_can_be_corrected() {
+    let fmu = transport();
+    let s = Slave::new(fmu);
+    assert_eq!(s.set_integer("max_wake_rows", WAKE_ROWS), FMI2_OK);
+    assert_eq!(s.setup(0.0), FMI2_OK);
+    assert_eq!(s.enter_init(), FMI2_OK);
+    assert_eq!(s.set_real(&["u"], &[0.0]), FMI2_OK);
+    assert_eq!(s.exit_init(), FMI2_ERROR);
+    s.expect_error("fmi2ExitInitializationMode: the initial solution failed");
+    let init = initial_inputs(fmu);
+    assert_eq!(s.set_real(&["u", "w"], &[init[0].1, init[1].1]), FMI2_OK);
+    assert_eq!(s.exit_init(), FMI2_OK, "{:?}", s.take_log());
+    assert_eq!(s.do_step(0.0, fmu.model.step_size), FMI2_OK);
+}
+
+#[test]
+fn a_failing_step_keeps_the_last_outputs_and_rollback_recovers() {
+    let fmu = transport();
+    let s = ready(fmu);
+    let h = fmu.model.step_size;
+    run(&s, 0, 3, 0.0);
+    let mut state: fmi2FMUstate = std::ptr::null_mut();
+    assert_eq!(unsafe { (fmu.api.get_fmu_state)(s.c, &mut state) }, FMI2_OK);
+    let before = s.outputs();
+    // no airspeed: the solver refuses the step
+    assert_eq!(s.set_real(&["u", "w"], &[0.0, 0.0]), FMI2_OK);
+    assert_eq!(s.do_step(3.0 * h, h), FMI2_ERROR);
+    s.expect_error("fmi2DoStep: step from t = ");
+    assert_eq!(s.outputs(), before, "outputs keep the last valid values");
+    let mut t = f64::NAN;
+    let st = unsafe { (fmu.api.get_real_status)(s.c, FMI2_LAST_SUCCESSFUL_TIME, &mut t) };
+    assert_eq!(st, FMI2_OK);
+    assert!((t - 3.0 * h).abs() < 1e-15);
+    // the instance is in the error state now ...
+    assert_eq!(s.do_step(3.0 * h, h), FMI2_ERROR);
+    s.expect_error("called in state 'error'");
+    // ... and the saved state brings it back, inputs included
+    assert_eq!(unsafe { (fmu.api.set_fmu_state)(s.c, state) }, FMI2_OK);
+    let again = run(&s, 3, 2, 3.0 * h);
+    assert_eq!(unsafe { (fmu.api.set_fmu_state)(s.c, state) }, FMI2_OK);
+    assert_eq!(run(&s, 3, 2, 3.0 * h), again);
+    assert_eq!(
+        unsafe { (fmu.api.free_fmu_state)(s.c, &mut state) },
+        FMI2_OK
+    );
+}
+
+#[test]
+fn paraview_files_are_written_every_vtk_every_steps() {
+    let fmu = transport();
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("fmu-vtk");
+    let _ = std::fs::remove_dir_all(&dir);
+    let s = Slave::new(fmu);
+    assert_eq!(s.set_integer("max_wake_rows", WAKE_ROWS), FMI2_OK);
+    assert_eq!(s.set_integer("vtk_every", 2), FMI2_OK);
+    let vr = fmu.vr("vtk_dir");
+    // a folder that cannot be created (below a file) fails initialisation ...
+    let blocker = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("fmu-vtk-file");
+    std::fs::write(&blocker, "not a folder").unwrap();
+    let bad = CString::new(blocker.join("sub").to_str().unwrap()).unwrap();
+    let p = bad.as_ptr();
+    assert_eq!(unsafe { (fmu.api.set_string)(s.c, &vr, 1, &p) }, FMI2_OK);
+    assert_eq!(s.setup(0.0), FMI2_OK);
+    assert_eq!(s.enter_init(), FMI2_OK);
+    for (n, x) in initial_inputs(fmu) {
+        assert_eq!(s.set_real(&[n], &[x]), FMI2_OK);
+    }
+    assert_eq!(s.exit_init(), FMI2_ERROR);
+    s.expect_error("cannot create the VTK folder");
+    // ... and a good one can be given instead
+    let good = CString::new(dir.to_str().unwrap()).unwrap();
+    let p = good.as_ptr();
+    assert_eq!(unsafe { (fmu.api.set_string)(s.c, &vr, 1, &p) }, FMI2_OK);
+    assert_eq!(s.exit_init(), FMI2_OK, "{:?}", s.take_log());
+    run(&s, 0, 5, 0.0);
+    for step in [0, 2, 4] {
+        for part in ["lattice", "wake"] {
+            let f = dir.join(format!("{part}_{step:06}.vtp"));
+            assert!(f.is_file(), "{} missing", f.display());
+        }
+    }
+    for step in [1, 3, 5] {
+        assert!(!dir.join(format!("lattice_{step:06}.vtp")).exists());
+    }
+    let pvd = std::fs::read_to_string(dir.join("test.pvd")).unwrap();
+    assert_eq!(pvd.matches("<DataSet").count(), 6, "{pvd}");
+    // the lattice file holds one cell per panel
+    let lattice = std::fs::read_to_string(dir.join("lattice_000004.vtp")).unwrap();
+    assert!(lattice.contains(&format!(
+        "NumberOfPolys=\"{}\"",
+        fmu.model.lattice.panels.len()
+    )));
 }

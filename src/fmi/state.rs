@@ -36,9 +36,12 @@ pub struct Snapshot {
     pub sim: Option<Simulation>,
     pub dirty: bool,
     pub time: f64,
+    pub steps: usize,
 }
 
-/// What an `fmi2FMUstate` points to.
+/// What an `fmi2FMUstate` points to. `repr(C)` keeps the magic number at offset 0,
+/// so checking a foreign pointer reads only its first 8 bytes.
+#[repr(C)]
 pub struct StateBox {
     pub magic: u64,
     pub snapshot: Snapshot,
@@ -84,6 +87,7 @@ impl Snapshot {
             if sim.lattice() != &model.lattice {
                 return Err("the state's lattice is not this aircraft's".into());
             }
+            sim.check_restored().map_err(|e| e.to_string())?;
         }
         Ok(())
     }
