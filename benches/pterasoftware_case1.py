@@ -20,6 +20,8 @@ def problem():
     wing = ps.geometry.wing.Wing(
         name="AR4",
         symmetric=True,
+        symmetryNormal_G=(0.0, 1.0, 0.0),
+        symmetryPoint_G_Cg=(0.0, 0.0, 0.0),
         num_chordwise_panels=4,
         chordwise_spacing="uniform",
         wing_cross_sections=[
@@ -28,6 +30,7 @@ def problem():
                 num_spanwise_panels=12,
                 chord=CHORD,
                 Lp_Wcsp_Lpp=(0.0, 0.0, 0.0),
+                control_surface_symmetry_type="symmetric",
                 spanwise_spacing="uniform",
             ),
             ps.geometry.wing_cross_section.WingCrossSection(
@@ -35,6 +38,7 @@ def problem():
                 num_spanwise_panels=None,
                 chord=CHORD,
                 Lp_Wcsp_Lpp=(0.0, 2.0, 0.0),
+                control_surface_symmetry_type="symmetric",
             ),
         ],
     )

@@ -153,11 +153,12 @@ impl Tree {
             factors,
             plus1,
         };
+        tree.field = field;
         if n > 0 {
             tree.split(&mut order, 0, &mid);
+            tree.field = tree.field.permuted(&order);
+            tree.finish(0);
         }
-        tree.field = field.permuted(&order);
-        tree.finish(0);
         tree
     }
 
