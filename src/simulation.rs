@@ -13,7 +13,7 @@
 
 use crate::error::{Error, Result};
 use crate::influence::{self, Rings};
-use crate::kernel::{Field, Segments, Sources};
+use crate::kernel::{self, Field, Segments, Sources};
 use crate::kinematics::{self, body_to_earth, Deformation, FlightCondition, Placement};
 use crate::lattice::Lattice;
 use crate::loads::{self, PanelLoads};
@@ -29,9 +29,12 @@ use std::time::{Duration, Instant};
 pub struct Settings {
     /// Free (force-free, Eq. 3.23) or rigid wake (convected with the wind only).
     pub free_wake: bool,
-    /// Core factor k of wing segments (Eq. 3.25), acts on wake motion only.
+    /// Core factor k of wing segments (Eq. 3.25, core k eps with eps of Eq. 3.26),
+    /// acts on wake motion only (wing points see wing segments without core, 3.3.6).
     pub k_wing: f64,
-    /// Core factor k of wake segments (Eq. 3.25), acts on wing and wake.
+    /// Core factor k of wake segments (Eq. 3.25), acts on wing and wake. The wake's
+    /// attached row, which cancels the trailing-edge rings' back segments, follows
+    /// the wing rule instead (src/wake.rs module doc).
     pub k_wake: f64,
     /// K of Eq. 3.7: trailing-edge ring length = K V dt.
     pub te_factor: f64,
@@ -721,16 +724,19 @@ impl Simulation {
             .collect();
         let n_strips = self.lattice.strips.len();
         self.wake.lay(rows, &vec![1.0; n_strips]);
-        let strip_wakes: Vec<Segments> = (0..n_strips)
+        let (free, attached): (Vec<Segments>, Vec<Segments>) = (0..n_strips)
             .map(|s| {
-                self.wake
-                    .strip_unit_segments(s)
-                    .map(|p| self.placement.to_aircraft(p))
+                let (free, attached) = self.wake.strip_unit_segments(s);
+                let to_aircraft = |p: &Vec3| self.placement.to_aircraft(p);
+                (free.map(to_aircraft), attached.map(to_aircraft))
             })
-            .collect();
+            .unzip();
         let rings = self.rings();
         let mut m = influence::matrix(rings);
-        influence::add_wake_columns(&mut m, rings, &strip_wakes, self.settings.k_wake);
+        influence::add_wake_columns(&mut m, rings, &free, self.settings.k_wake);
+        // the attached edges cancel the trailing-edge rings' back segments, which
+        // the matrix holds without core (wake module doc)
+        influence::add_wake_columns(&mut m, rings, &attached, 0.0);
         let lu = influence::factor(m)?;
         let rhs = self.rhs(&vec![Vec3::zeros(); self.rings().len()], None);
         self.gamma = influence::solve(&lu, &rhs)?;
@@ -815,7 +821,9 @@ impl Simulation {
         v
     }
 
-    /// The wake's segments (earth frame) in the selected evaluation.
+    /// The wake's free segments (earth frame) in the selected evaluation (the
+    /// attached row is added where they are evaluated: [`Self::wake_induced`],
+    /// [`Self::wake_velocities`]).
     fn wake_sources(&self) -> Sources {
         match self.evaluation {
             Evaluation::Direct => Sources::Direct(self.wake.segments()),
@@ -832,15 +840,19 @@ impl Simulation {
         }
     }
 
-    /// Velocity (G) induced by the wake segments (earth frame) at aircraft points.
+    /// Velocity (G) induced by the wake (earth frame) at aircraft points: its free
+    /// segments `wake` with the wake core k_wake eps, its attached row without core,
+    /// like the wing segments it cancels (wing points, 3.3.6; wake module doc).
     fn wake_induced(&self, points: &[Vec3], wake: &Sources) -> Vec<Vec3> {
         if wake.is_empty() {
             return vec![Vec3::zeros(); points.len()];
         }
         let pe: Vec<Vec3> = points.iter().map(|p| self.placement.to_earth(p)).collect();
+        let attached = kernel::induced(&pe, &self.wake.attached(), 0.0);
         wake.induced(&pe, self.settings.k_wake)
             .iter()
-            .map(|v| self.placement.vec_to_g(v))
+            .zip(&attached)
+            .map(|(v, a)| self.placement.vec_to_g(&(v + a)))
             .collect()
     }
 
@@ -900,11 +912,13 @@ impl Simulation {
         let vwing = self
             .wing_sources(|p| self.placement.to_earth(p))
             .induced(&points, self.settings.k_wing);
+        // the attached row by the rule of the wing segments it cancels (k_wing)
+        let attached = kernel::induced(&points, &self.wake.attached(), self.settings.k_wing);
         let vwake = wake.induced(&points, self.settings.k_wake);
         let limit = WAKE_BLOWUP * flight.airspeed;
         let mut out = Vec::with_capacity(points.len());
-        for (a, b) in vwing.iter().zip(&vwake) {
-            let v = a + b;
+        for ((a, b), c) in vwing.iter().zip(&vwake).zip(&attached) {
+            let v = a + b + c;
             let speed = v.norm();
             if speed.is_nan() || speed >= limit {
                 return Err(Error::Solver(format!(

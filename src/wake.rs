@@ -4,6 +4,19 @@
 //! strip s and keeps the strength the trailing-edge ring had when it was shed
 //! (Kelvin, Eq. 2.29). Adjacent strips share their wake vertices where their
 //! trailing-edge corners coincide (and move alike), so the sheet has no gaps.
+//!
+//! The attached row (the spanwise edges on vertex row 0) is not free wake: it lies
+//! on the back segments of the wing's trailing-edge rings, and only the sum of the
+//! two, G_TE(t_n) - G_TE(t_n+1), is physical (the vorticity shed in the step). So
+//! it is kept out of the wake's segments ([`Wake::field`], [`Wake::segments`]) and
+//! given apart ([`Wake::attached`]) to be evaluated by the rule of the wing segments
+//! it cancels (3.3.6: no core at wing points, k_wing at wake points). With the wake
+//! core k_wake on it instead, the cancellation breaks at the trailing edge whenever
+//! k_wake > 0: the coincident wing segment acts on the collocation points with its
+//! full strength, the wake one with a fraction (h / (h + k eps))^2, and a spurious
+//! bound vortex of about G_TE sits just behind the trailing edge (measured on a
+//! rectangular wing of aspect ratio 4: CL 58 % of the steady one at k_wake = 0.1,
+//! 39 % at 0.5, before this split; tests/validation_unsteady.rs).
 
 use crate::kernel::{Field, SegmentSet, Segments};
 use crate::Vec3;
@@ -224,22 +237,50 @@ impl Wake {
         ]
     }
 
-    /// The rings of strip `s` with unit strength, as segments (for folding a
-    /// uniform-strength wake into the influence matrix).
-    pub fn strip_unit_segments(&self, s: usize) -> Segments {
-        let mut set = SegmentSet::new();
-        for k in 0..self.gamma.len() {
-            set.add_ring(&self.ring(k, s), 1.0, self.eps[s]);
+    /// Adds ring `(k, s)` of strength `gamma` to `set`, without its front edge when
+    /// it is on the attached row (k = 0, see the module doc).
+    fn add_free_ring(&self, set: &mut SegmentSet, k: usize, s: usize, gamma: f64) {
+        let c = self.ring(k, s);
+        for e in usize::from(k == 0)..4 {
+            set.add(c[e], c[(e + 1) % 4], gamma, self.eps[s]);
         }
-        set.finish()
     }
 
-    /// All wake rings with their strengths, shared edges merged.
+    /// The rings of strip `s` with unit strength (for folding a uniform-strength
+    /// wake into the influence matrix): its free segments and its attached edge
+    /// (evaluated by the wing's rule, see the module doc).
+    pub fn strip_unit_segments(&self, s: usize) -> (Segments, Segments) {
+        let mut set = SegmentSet::new();
+        for k in 0..self.gamma.len() {
+            self.add_free_ring(&mut set, k, s, 1.0);
+        }
+        let mut attached = SegmentSet::new();
+        if !self.gamma.is_empty() {
+            let c = self.ring(0, s);
+            attached.add(c[0], c[1], 1.0, self.eps[s]);
+        }
+        (set.finish(), attached.finish())
+    }
+
+    /// All free wake segments with their strengths, shared edges merged (the
+    /// attached row left out: [`Wake::attached`]).
     pub fn segments(&self) -> Segments {
         let mut set = SegmentSet::new();
         for (k, g) in self.gamma.iter().enumerate() {
             for (s, gs) in g.iter().enumerate() {
-                set.add_ring(&self.ring(k, s), *gs, self.eps[s]);
+                self.add_free_ring(&mut set, k, s, *gs);
+            }
+        }
+        set.finish()
+    }
+
+    /// The attached row: the spanwise edges of vertex row 0, a -> b, with the
+    /// strengths of ring row 0 (the trailing-edge strengths of the last shed step).
+    pub fn attached(&self) -> Segments {
+        let mut set = SegmentSet::new();
+        if let (Some(row), Some(g)) = (self.rows.front(), self.gamma.front()) {
+            for (s, [a, b]) in self.strip_vertices.iter().enumerate() {
+                set.add(row[*a], row[*b], g[s], self.eps[s]);
             }
         }
         set.finish()
@@ -247,19 +288,22 @@ impl Wake {
 
     /// The same segments as [`Wake::segments`] (net strengths of shared edges,
     /// larger core), built straight from the sheet's row/strip structure: on vertex
-    /// row k the spanwise edge of strip s carries G(k, s) - G(k-1, s); between rows k
-    /// and k+1 the streamwise edge at a vertex carries the strengths of the strips
-    /// whose side b it is minus those whose side a it is.
+    /// row k >= 1 the spanwise edge of strip s carries G(k, s) - G(k-1, s) (row 0 is
+    /// the attached row, left out); between rows k and k+1 the streamwise edge at a
+    /// vertex carries the strengths of the strips whose side b it is minus those
+    /// whose side a it is.
     pub fn field(&self) -> Field {
         let n_rows = self.gamma.len();
         let mut out = Field::with_capacity(self.rows.len() * (self.eps.len() + self.n_vertices));
         let mut net = vec![0.0; self.n_vertices];
         let mut eps = vec![0.0f64; self.n_vertices];
         for (k, row) in self.rows.iter().enumerate() {
-            for (s, [a, b]) in self.strip_vertices.iter().enumerate() {
-                let here = if k < n_rows { self.gamma[k][s] } else { 0.0 };
-                let ahead = if k > 0 { self.gamma[k - 1][s] } else { 0.0 };
-                out.push(&row[*a], &row[*b], here - ahead, self.eps[s]);
+            if k > 0 {
+                for (s, [a, b]) in self.strip_vertices.iter().enumerate() {
+                    let here = if k < n_rows { self.gamma[k][s] } else { 0.0 };
+                    let ahead = self.gamma[k - 1][s];
+                    out.push(&row[*a], &row[*b], here - ahead, self.eps[s]);
+                }
             }
             if k < n_rows {
                 net.iter_mut().for_each(|g| *g = 0.0);

@@ -559,3 +559,88 @@ fn bending_mode_runs_and_moves_the_lattice() {
     eprintln!("bending: CL between {lo:.4} and {hi:.4}");
     assert!(lo < -0.01 && hi > 0.01 && h.iter().all(|s| s.loads.cl.is_finite()));
 }
+
+/// Largest induced speed at a free wake vertex (rows 1.., the attached row 0 left
+/// out), from one more step: vertex (k, v) moves to (k + 1, v) in still air.
+fn max_wake_speed(sim: &mut Simulation, dt: f64) -> f64 {
+    let before: Vec<Vec<uvlm::Vec3>> = (0..=sim.wake().ring_rows())
+        .map(|k| sim.wake().row(k).to_vec())
+        .collect();
+    sim.step(dt).unwrap();
+    let rows = before.len().min(sim.wake().ring_rows());
+    (1..rows)
+        .flat_map(|k| {
+            let after = sim.wake().row(k + 1).to_vec();
+            before[k]
+                .iter()
+                .zip(after)
+                .map(|(a, b)| (b - a).norm() / dt)
+                .collect::<Vec<_>>()
+        })
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn wake_core_smooths_the_wake_but_keeps_the_steady_lift() {
+    // Thesis 3.3.6 / 5.2.2: the core of Eq. 3.25 on wake segments (k_wake) acts on
+    // the wing and the wake, that on wing segments (k_wing) on the wake only; the
+    // canard values k_wake = 0.5, k_wing = 1 still give the steady CL_alpha (Table
+    // 5.6). Independent reference: the steady solver (no core). Before the attached
+    // wake row was evaluated by the wing's rule (src/wake.rs), the broken cancellation
+    // at the trailing edge gave 58 % of it at k_wake = 0.1 and 39 % at 0.5.
+    let l = rectangle(4.0, 4, 8, false);
+    let inputs = level_flight(1.0, 5f64.to_radians(), 0);
+    let steady = uvlm::steady::solve(&l, &inputs, 1.225).unwrap().loads.cl;
+    let dt = 1.0 / 16.0;
+    let run = |k_wake: f64, k_wing: f64, free_wake: bool, steady_start: bool| {
+        let mut sim = Simulation::new(
+            l.clone(),
+            Settings {
+                k_wake,
+                k_wing,
+                free_wake,
+                steady_start,
+                max_wake_rows: 96,
+                ..Settings::default()
+            },
+        )
+        .unwrap();
+        sim.set_inputs(&inputs).unwrap();
+        sim.initialize().unwrap();
+        let steps = if steady_start { 24 } else { 160 };
+        let cl = (0..steps).map(|_| sim.step(dt).unwrap().cl).last().unwrap();
+        (cl, sim)
+    };
+    // (k_wake, tolerance): Eq. 3.25 replaces the distance h of a point from a wake
+    // vortex line by h + k eps along the whole line, so the trailing vortices seen
+    // from the wing weaken by about 2 k eps / h: a lift a few % higher at k_wake = 0.5
+    // with this coarse lattice (eps = c/4, 8 strips per half span).
+    for (k_wake, k_wing, tol) in [(0.0, 0.1, 0.01), (0.1, 0.1, 0.015), (0.5, 1.0, 0.06)] {
+        for steady_start in [true, false] {
+            let (cl, _) = run(k_wake, k_wing, true, steady_start);
+            eprintln!(
+                "k_wake {k_wake} k_wing {k_wing} steady start {steady_start}: CL {cl:.5}, steady {steady:.5} ({:+.2} %)",
+                100.0 * (cl / steady - 1.0)
+            );
+            assert!(
+                (cl / steady - 1.0).abs() < tol,
+                "k_wake {k_wake}: CL {cl} vs {steady}"
+            );
+        }
+    }
+    // k_wing acts on the wake motion only: with a rigid wake it cannot change the
+    // loads at all.
+    let (a, _) = run(0.5, 0.0, false, true);
+    let (b, _) = run(0.5, 1.0, false, true);
+    assert_eq!(a, b, "k_wing changed the loads of a rigid wake");
+    // k_wake still smooths the wake-on-wake interaction: lower peak induced speed
+    // at the free wake's vertices (the rolled-up tip vortex).
+    let (_, mut plain) = run(0.0, 1.0, true, false);
+    let (_, mut cored) = run(0.5, 1.0, true, false);
+    let (v0, v5) = (
+        max_wake_speed(&mut plain, dt),
+        max_wake_speed(&mut cored, dt),
+    );
+    eprintln!("peak wake vertex speed: k_wake 0: {v0:.4}, k_wake 0.5: {v5:.4} (V = 1)");
+    assert!(v5 < 0.8 * v0, "k_wake 0.5 peak {v5} vs k_wake 0 peak {v0}");
+}
