@@ -122,11 +122,30 @@ impl Rings {
 
     /// Midpoint and vector of the bound (front) segment and of the two side
     /// segments of ring `i`: `[(front), (side b: front_b -> back_b), (side a:
-    /// back_a -> front_a)]`.
+    /// back_a -> front_a)]`. On a trailing-edge ring the side segments end at the
+    /// trailing edge: the part behind it (K V dt, Eq. 3.7) is near wake, free of
+    /// force, and laid along +x whatever the flow, so a Kutta-Joukowski force on it
+    /// would be spurious (in sideslip at incidence it moved the rolling moment 17 %
+    /// off the steady solution's).
     pub fn load_segments(&self, i: usize) -> [(Vec3, Vec3); 3] {
         let c = &self.corners[i];
         let seg = |p: &Vec3, q: &Vec3| ((p + q) * 0.5, q - p);
-        [seg(&c[0], &c[1]), seg(&c[1], &c[2]), seg(&c[3], &c[0])]
+        let trailing_edge = self.upstream.get(i + 1).is_none_or(|u| *u != Some(i));
+        if !trailing_edge {
+            return [seg(&c[0], &c[1]), seg(&c[1], &c[2]), seg(&c[3], &c[0])];
+        }
+        // cut each side segment where it passes the panel's trailing-edge corner
+        // (projection on the segment), so that the cut part stays on the vortex line
+        // and its midpoint sees the other segments' velocity, not a near-singular one
+        let cut = |front: &Vec3, back: &Vec3, te: &Vec3| {
+            let d = back - front;
+            let t = ((te - front).dot(&d) / d.norm_squared()).clamp(0.0, 1.0);
+            front + d * t
+        };
+        let p = &self.panel_corners[i];
+        let back_b = cut(&c[1], &c[2], &p[2]);
+        let back_a = cut(&c[0], &c[3], &p[3]);
+        [seg(&c[0], &c[1]), seg(&c[1], &back_b), seg(&back_a, &c[0])]
     }
 }
 
