@@ -624,7 +624,7 @@ impl Simulation {
         // 1. convect the wake with the velocities at t_n
         let clock = Instant::now();
         if !self.wake.is_empty() {
-            let v = self.wake_velocities(&flight, &self.wake_sources(THETA_CONVECTION))?;
+            let v = self.wake_velocities(&flight)?;
             self.wake.convect(&v, dt);
         }
         self.timings.wake_convection += clock.elapsed();
@@ -823,11 +823,12 @@ impl Simulation {
         v
     }
 
-    /// The wake's segments (earth frame) in the selected evaluation.
+    /// The wake's segments (earth frame) in the selected evaluation: a treecode with
+    /// opening angle `theta` for the coreless wake (k_wake = 0), else the vectorised sum.
     fn wake_sources(&self, theta: f64) -> Sources {
         match self.evaluation {
             Evaluation::Direct => Sources::Direct(self.wake.segments()),
-            Evaluation::Fast if self.settings.k_wake == 0.0 && theta > 0.0 => {
+            Evaluation::Fast if self.settings.k_wake == 0.0 => {
                 Sources::Tree(Tree::new(self.wake.field(), theta))
             }
             Evaluation::Fast => Sources::Fast(self.wake.field()),
@@ -902,12 +903,13 @@ impl Simulation {
     }
 
     /// Velocities (earth frame) of the wake vertices at the current time.
-    fn wake_velocities(&self, flight: &FlightCondition, wake: &Sources) -> Result<Vec<Vec3>> {
+    fn wake_velocities(&self, flight: &FlightCondition) -> Result<Vec<Vec3>> {
         let points = self.wake.vertices();
         let wind = Vec3::from(self.inputs.wind_ned);
         if !self.settings.free_wake {
             return Ok(vec![wind; points.len()]);
         }
+        let wake = self.wake_sources(THETA_CONVECTION);
         let vwing = self
             .wing_sources(|p| self.placement.to_earth(p))
             .induced(&points, self.settings.k_wing);
