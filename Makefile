@@ -43,3 +43,12 @@ demo: fmu venv
 clean:
 	$(CARGO) clean
 	rm -rf $(VENV) out
+
+## Benchmarks (figures, not tests): issue 5's cases with per-step times and the
+## cost breakdown, against the direct-sum baseline of the same run.
+bench: deps
+	$(CARGO) run --release -q --bin bench
+
+## The same case 1 in PteraSoftware 5.1.0 (own venv .venv-bench), ratio printed.
+bench-peer: deps
+	sh benches/bench-peer.sh
