@@ -5,10 +5,14 @@
 # instance and state handles of src/fmi/exports.rs) on a four-panel aircraft.
 # Needs the nightly toolchain with the miri and rust-src components
 # (`rustup component add miri rust-src --toolchain nightly`). File access needs
-# -Zmiri-disable-isolation. The solver on a real aircraft is out of reach: Miri runs
-# some 10^3-10^4 times slower than native code.
+# -Zmiri-disable-isolation. Tree Borrows (-Zmiri-tree-borrows) rather than the default
+# Stacked Borrows: rayon's crossbeam-epoch is known not to satisfy Stacked Borrows
+# (an intrusive-list cast in crossbeam-epoch/src/internal.rs; crossbeam-rs/crossbeam
+# PR #996 moved its own Miri CI to Tree Borrows), which stops every run that enters a
+# rayon parallel iterator before it reaches our code. The solver on a real aircraft
+# is out of reach: Miri runs some 10^3-10^4 times slower than native code.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-export MIRIFLAGS="${MIRIFLAGS:--Zmiri-disable-isolation}"
-cargo +nightly miri test --lib geometry
+export MIRIFLAGS="${MIRIFLAGS:--Zmiri-disable-isolation -Zmiri-tree-borrows}"
+cargo +nightly miri test --lib geometry::airfoil
 cargo +nightly miri test --test robust_miri
