@@ -260,7 +260,8 @@ impl<'a> Parser<'a> {
     fn numbers(&mut self, min: usize, what: &str) -> Result<(usize, Vec<f64>)> {
         let (n, line) = self.next_line(what)?;
         let mut out = Vec::new();
-        for tok in line.split_whitespace() {
+        // Fortran list-directed input: blanks or commas separate numbers.
+        for tok in line.split([' ', '\t', ',']).filter(|t| !t.is_empty()) {
             match tok.parse::<f64>() {
                 Ok(v) if v.is_finite() => out.push(v),
                 _ => break,
@@ -725,14 +726,18 @@ fn surface_to_wing(
                 ((total as f64) * span / total_span).round().max(1.0) as usize,
                 sp,
             ),
-            None => a.n_span.ok_or_else(|| {
-                err(
-                    a.line,
+            // AVL gives an interval's panels on its first section in file order.
+            None => {
+                let first = if reversed { b } else { a };
+                first.n_span.ok_or_else(|| {
+                    err(
+                        first.line,
                     format!(
-                        "surface \"{name}\" gives no Nspanwise, so this SECTION needs Nspan Sspace"
-                    ),
-                )
-            })?,
+                            "surface \"{name}\" gives no Nspanwise, so this SECTION needs Nspan Sspace"
+                        ),
+                    )
+                })?
+            }
         };
         let spanwise_spacing = spacing(
             sspace,
@@ -951,6 +956,38 @@ SECTION
         assert!((p["span"].as_float().unwrap() - 2.0).abs() < 1e-15);
         assert_eq!(p["spanwise_panels"].as_integer(), Some(8));
         assert_eq!(v["reference"]["area"].as_float(), Some(4.0));
+    }
+
+    #[test]
+    fn commas_and_trailing_text_are_accepted() {
+        let text = MINIMAL.replace(
+            "0.25 0 0\n",
+            "0.25, 0.0, 0.1   | Xref Yref Zref\n0.02  | CDp\n",
+        );
+        let c = convert(&text, Path::new("."), Path::new("."), "t.avl").unwrap();
+        let v: toml::Value = toml::from_str(&c.toml).unwrap();
+        let p = v["reference"]["point"].as_array().unwrap();
+        assert_eq!(p[2].as_float(), Some(0.1));
+        assert!(c.warnings.iter().any(|w| w.contains("CDp")));
+    }
+
+    /// A left half given from the root to the left tip is read tip first; the
+    /// panels of each interval stay with it.
+    #[test]
+    fn surface_given_right_to_left() {
+        let text = MINIMAL
+            .replace("4 1.0 8 1.0\nYDUPLICATE\n0.0\n", "4 1.0\n")
+            .replace("SECTION\n0 0 0 1 0\n", "SECTION\n0 0 0 1 0 5 0\n")
+            .replace("0 2 0 1 0", "0.5 -1 0 0.5 0 3 0\nSECTION\n1 -2 0 0.25 0");
+        let c = convert(&text, Path::new("."), Path::new("."), "t.avl").unwrap();
+        let v: toml::Value = toml::from_str(&c.toml).unwrap();
+        let w = &v["wing"][0];
+        assert_eq!(w["apex"][1].as_float(), Some(-2.0));
+        assert_eq!(w["root_chord"].as_float(), Some(0.25));
+        let panels: Vec<i64> = (0..2)
+            .map(|i| w["partition"][i]["spanwise_panels"].as_integer().unwrap())
+            .collect();
+        assert_eq!(panels, vec![3, 5]);
     }
 
     #[test]

@@ -22,6 +22,7 @@ pub mod loads;
 pub mod motion;
 pub mod simulation;
 pub mod steady;
+pub mod treecode;
 pub mod trefftz;
 pub mod wake;
 

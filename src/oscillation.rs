@@ -18,13 +18,16 @@
 //! nondimensional rate the combination of the rate and the alphadot (betadot)
 //! derivatives, for example `Cm_q + Cm_alphadot = b_Cm / (A k)` with
 //! `k = w c_ref / 2V` (rates per q c/2V; per b/2V for roll and yaw).
+//! Eq. 3.22 then separates the alphadot part with the quasi-steady rate derivative
+//! of the steady solver: `Cm_alphadot = (Cm_q + Cm_alphadot) - Cm_q`; likewise
+//! `C_betadot` from the yaw combination.
 //! Appendix B: the DLR-F12 experiments use k = w c/V and rates per q c/V; their rate
 //! derivatives are half of ours, reported alongside.
 
-use crate::derivatives::{coefficients, COEFFICIENTS};
+use crate::derivatives::{self, coefficients, State, COEFFICIENTS};
 use crate::error::{Error, Result};
 use crate::lattice::Lattice;
-use crate::motion::{self, Harmonic, Motion};
+use crate::motion::{Harmonic, Motion};
 use crate::simulation::{Settings, Simulation};
 use std::f64::consts::PI;
 
@@ -93,21 +96,23 @@ pub struct Setup {
 }
 
 impl Setup {
-    /// Steps per cycle: wake rows no longer than an eighth of the reference chord,
-    /// `V dt <= c_ref / 8`, but 32 to 200 steps per cycle (at low reduced frequency
-    /// the flow is nearly quasi-steady and longer rows do not matter).
+    /// Steps per cycle: wake rows of a quarter of the reference chord, `V dt = c_ref /
+    /// 4`, within 32 to 400 steps per cycle. The rate (quadrature) parts need short
+    /// rows: for an AR 4 plate at k = 0.05 we measured Cm_q + Cm_alphadot = -2.03,
+    /// -1.85, -1.72, -1.69 for V dt / c = 2.5, 1.26, 0.63, 0.31, while the in-phase
+    /// CL_alpha changed by 0.4 % only.
     pub fn default_steps_per_cycle(frequency: f64, speed: f64, chord: f64) -> usize {
-        let n = (8.0 * speed / (frequency * chord)).ceil();
+        let n = (4.0 * speed / (frequency * chord)).ceil();
         if n.is_finite() {
-            (n as usize).clamp(32, 200)
+            (n as usize).clamp(32, 400)
         } else {
-            200
+            400
         }
     }
 
-    /// Wake rows kept: a wake of 5 spans plus 10 chords (its truncated end then
-    /// changes the loads by well under 1 %; the induced velocity of the far end of
-    /// the trailing vortices falls off as (b / L)^2).
+    /// Wake rows kept: a wake of 5 spans plus 10 chords. For the AR 4 plate at
+    /// k = 0.05, wakes of 1, 2, 5, 10 spans gave CL_q + CL_alphadot = 3.86, 3.49,
+    /// 3.27, 3.25 and CL_alpha within 0.8 %.
     pub fn default_wake_rows(lattice: &Lattice, speed: f64, dt: f64) -> usize {
         let r = &lattice.reference;
         let n = ((5.0 * r.span + 10.0 * r.chord) / (speed * dt)).ceil();
@@ -132,7 +137,8 @@ pub struct UnsteadyDerivatives {
     pub k: f64,
     /// In-phase derivatives per radian (static), named as in issue 4.
     pub in_phase: Vec<(String, f64)>,
-    /// Quadrature (rate) derivatives per nondimensional rate (rate l / 2V).
+    /// Quadrature (rate) derivatives per nondimensional rate (rate l / 2V): the
+    /// measured combinations and their Eq. 3.22 split.
     pub rate: Vec<(String, f64)>,
     /// Mean coefficients over the analysed cycles (CL CD CY Cl Cm Cn).
     pub mean: [f64; 6],
@@ -150,7 +156,13 @@ impl UnsteadyDerivatives {
 
 /// Run the harmonic motion with the unsteady simulation (impulsive or steady start per
 /// `settings`), discard the first cycle, split the following `cycles` whole cycles.
-pub fn run(lattice: &Lattice, settings: &Settings, setup: &Setup) -> Result<UnsteadyDerivatives> {
+/// `on_step(k, n)` is called after step k of n (progress display).
+pub fn run(
+    lattice: &Lattice,
+    settings: &Settings,
+    setup: &Setup,
+    on_step: &mut dyn FnMut(usize, usize),
+) -> Result<UnsteadyDerivatives> {
     for (name, v) in [
         ("amplitude", setup.amplitude),
         ("frequency", setup.frequency),
@@ -181,12 +193,27 @@ pub fn run(lattice: &Lattice, settings: &Settings, setup: &Setup) -> Result<Unst
         ..Motion::default()
     };
     let n = setup.steps_per_cycle;
+    let total = (1 + setup.cycles) * n;
+    let dt = setup.dt();
+    let nc = lattice.controls.len();
     let mut sim = Simulation::new(lattice.clone(), settings.clone())?;
-    // The first cycle is discarded (start-up transient of the wake).
-    let samples = motion::run(&mut sim, &motion, setup.dt(), (1 + setup.cycles) * n)?;
-    let analysed = &samples[n + 1..];
-    let times: Vec<f64> = analysed.iter().map(|s| s.time).collect();
-    let values: Vec<[f64; 6]> = analysed.iter().map(|s| coefficients(&s.loads)).collect();
+    sim.set_inputs(&motion.inputs(0.0, nc)?)?;
+    sim.initialize()?;
+    let mut times = Vec::with_capacity(setup.cycles * n);
+    let mut values: Vec<[f64; 6]> = Vec::with_capacity(setup.cycles * n);
+    for step in 1..=total {
+        // As `motion::run`: the inputs of a step are the motion at its end, where
+        // it is solved.
+        let t = step as f64 * dt;
+        sim.set_inputs(&motion.inputs(t, nc)?)?;
+        let loads = sim.step(dt)?;
+        // The first cycle is discarded (start-up transient of the wake).
+        if step > n {
+            times.push(t);
+            values.push(coefficients(&loads));
+        }
+        on_step(step, total);
+    }
     let reference = &lattice.reference;
     let length = match setup.mode {
         Mode::Pitch => reference.chord,
@@ -200,18 +227,20 @@ pub fn run(lattice: &Lattice, settings: &Settings, setup: &Setup) -> Result<Unst
         })
         .collect();
     let a = setup.amplitude;
-    let sin_a = setup.alpha.sin();
+    let (sin_a, cos_a) = setup.alpha.sin_cos();
     let mut in_phase = Vec::new();
     let mut rate = Vec::new();
     let name = |c: usize| COEFFICIENTS[c];
+    let trim = State::new(lattice, setup.alpha, 0.0, setup.speed);
     match setup.mode {
         Mode::Pitch => {
+            // Eq. 3.22: C_alphadot = combination - quasi-steady C_q.
+            let cq = derivatives::rate(lattice, &trim, settings.rho, 1)?;
             for c in [0, 4] {
+                let combination = splits[c].quadrature / (a * k);
                 in_phase.push((format!("{}_alpha", name(c)), splits[c].in_phase / a));
-                rate.push((
-                    format!("{0}_q+{0}_alphadot", name(c)),
-                    splits[c].quadrature / (a * k),
-                ));
+                rate.push((format!("{0}_q+{0}_alphadot", name(c)), combination));
+                rate.push((format!("{}_alphadot", name(c)), combination - cq[c]));
             }
         }
         Mode::Roll => {
@@ -228,12 +257,17 @@ pub fn run(lattice: &Lattice, settings: &Settings, setup: &Setup) -> Result<Unst
         }
         Mode::Yaw => {
             // beta = -A sin wt; the rate part is (C_r cos alpha0 - C_p sin alpha0)
-            // - C_betadot, i.e. C_r - C_betadot at alpha0 = 0.
+            // - C_betadot, i.e. C_r - C_betadot at alpha0 = 0; C_betadot as in
+            // Eq. 3.22 with the quasi-steady C_r and C_p.
+            let cp = derivatives::rate(lattice, &trim, settings.rho, 0)?;
+            let cr = derivatives::rate(lattice, &trim, settings.rho, 2)?;
             for c in [2, 3, 5] {
+                let combination = splits[c].quadrature / (a * k);
                 in_phase.push((format!("{}_beta", name(c)), -splits[c].in_phase / a));
+                rate.push((format!("{0}_r-{0}_betadot", name(c)), combination));
                 rate.push((
-                    format!("{0}_r-{0}_betadot", name(c)),
-                    splits[c].quadrature / (a * k),
+                    format!("{}_betadot", name(c)),
+                    cr[c] * cos_a - cp[c] * sin_a - combination,
                 ));
             }
         }

@@ -18,6 +18,7 @@ use crate::kinematics::{self, body_to_earth, Deformation, FlightCondition, Place
 use crate::lattice::Lattice;
 use crate::loads::{self, PanelLoads};
 use crate::steady;
+use crate::treecode::Tree;
 use crate::wake::Wake;
 use crate::Vec3;
 use nalgebra::{Dyn, Matrix3, LU};
@@ -282,6 +283,13 @@ pub struct StepTimings {
 /// free wake is blowing up.
 const WAKE_BLOWUP: f64 = 50.0;
 
+/// Opening angles of the wake treecode (see `treecode` for the error bound), chosen
+/// by measurement (docs/performance.md): the wake inwash on the wing enters the
+/// loads directly and gets the tight one; the wake's self-induced motion enters
+/// them only through the wake geometry, one step's error times dt.
+const THETA_INWASH: f64 = 0.12;
+const THETA_CONVECTION: f64 = 0.3;
+
 /// Length of the initial discrete wake of a steady start with unlimited rows, in
 /// reference spans.
 const STEADY_START_SPANS: f64 = 20.0;
@@ -419,7 +427,7 @@ impl Simulation {
             self.delta_cp = s.delta_cp;
         } else {
             // Impulsive start: no wake yet; the rings close at the trailing edge
-            // (the starting vortex), hence the large first lift (thesis Fig. 4.4).
+            // (the starting vortex); the circulatory loads at t = 0+ (see above).
             let zeros = vec![Vec3::zeros(); self.rings().len()];
             let rhs = self.rhs(&zeros, None);
             self.gamma = influence::solve(self.lu.as_ref().expect("factored"), &rhs)?;
@@ -616,7 +624,7 @@ impl Simulation {
         // 1. convect the wake with the velocities at t_n
         let clock = Instant::now();
         if !self.wake.is_empty() {
-            let v = self.wake_velocities(&flight, &self.wake_sources())?;
+            let v = self.wake_velocities(&flight, &self.wake_sources(THETA_CONVECTION))?;
             self.wake.convect(&v, dt);
         }
         self.timings.wake_convection += clock.elapsed();
@@ -655,7 +663,7 @@ impl Simulation {
         self.timings.wake_convection += clock.elapsed();
         // 4. solve
         let clock = Instant::now();
-        let wake_segments = self.wake_sources();
+        let wake_segments = self.wake_sources(THETA_INWASH);
         let vw_colloc = self.wake_induced(&self.rings().colloc, &wake_segments);
         let points = loads::load_points(self.rings());
         let vw_loads = self.wake_induced(&points, &wake_segments);
@@ -816,9 +824,12 @@ impl Simulation {
     }
 
     /// The wake's segments (earth frame) in the selected evaluation.
-    fn wake_sources(&self) -> Sources {
+    fn wake_sources(&self, theta: f64) -> Sources {
         match self.evaluation {
             Evaluation::Direct => Sources::Direct(self.wake.segments()),
+            Evaluation::Fast if self.settings.k_wake == 0.0 && theta > 0.0 => {
+                Sources::Tree(Tree::new(self.wake.field(), theta))
+            }
             Evaluation::Fast => Sources::Fast(self.wake.field()),
         }
     }

@@ -138,7 +138,7 @@ enum Command {
         /// Cycles analysed after the discarded first cycle.
         #[arg(long, default_value_t = 2)]
         cycles: usize,
-        /// Time steps per cycle (default: V dt <= c_ref / 8, 32 to 200).
+        /// Time steps per cycle (default: V dt = c_ref / 4, 32 to 400).
         #[arg(long)]
         steps_per_cycle: Option<usize>,
         /// Wake rows kept (default: a wake of 5 spans plus 10 chords).
@@ -359,7 +359,15 @@ fn run(cli: Cli) -> Result<()> {
                 steady_start: true,
                 ..Settings::default()
             };
-            let result = oscillation::run(&lattice, &settings, &setup)?;
+            let bar = progress((1 + cycles) * setup.steps_per_cycle);
+            let result = oscillation::run(&lattice, &settings, &setup, &mut |k, _| {
+                if let Some(b) = &bar {
+                    b.set_position(k as u64);
+                }
+            })?;
+            if let Some(b) = bar {
+                b.finish_and_clear();
+            }
             print_oscillation(&result, json)
         }
         Command::ImportAvl { file, output } => import_avl(&file, &output),
