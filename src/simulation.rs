@@ -571,27 +571,55 @@ impl Simulation {
             corners,
             self.te_offset.unwrap_or_else(Vec3::zeros),
         )?;
-        let same = if self.deformation.is_some() {
-            // built with the displacements of their time: check the layout only
-            rings.upstream == expected.upstream
-                && rings.te_panel == expected.te_panel
-                && [rings.corners.len(), rings.colloc.len(), rings.normal.len()]
+        // The layout must be this lattice's and every number finite; without a
+        // deformation the geometry must also be what the lattice, the deflections and
+        // the trailing-edge offset give, to 1e-9 of the aircraft's size: not bitwise,
+        // since a state may be restored on a machine whose libm rounds the sines of
+        // the deflections in the last bit differently (the restored run goes on with
+        // the state's own rings, so it stays bit-identical to the original).
+        let layout = rings.upstream == expected.upstream
+            && rings.te_panel == expected.te_panel
+            && [rings.corners.len(), rings.colloc.len(), rings.normal.len()]
+                .iter()
+                .chain(&[rings.area.len(), rings.eps.len(), rings.panel_corners.len()])
+                .all(|&l| l == n)
+            && rings
+                .corners
+                .iter()
+                .chain(&rings.panel_corners)
+                .flatten()
+                .chain(&rings.colloc)
+                .chain(&rings.normal)
+                .all(|v| v.iter().all(|x| x.is_finite()))
+            && finite(&rings.area)
+            && finite(&rings.eps);
+        let same = layout
+            && (self.deformation.is_some() || {
+                let size = expected
+                    .panel_corners
                     .iter()
-                    .chain(&[rings.area.len(), rings.eps.len(), rings.panel_corners.len()])
-                    .all(|&l| l == n)
-                && rings
-                    .corners
-                    .iter()
-                    .chain(&rings.panel_corners)
                     .flatten()
-                    .chain(&rings.colloc)
-                    .chain(&rings.normal)
-                    .all(|v| v.iter().all(|x| x.is_finite()))
-                && finite(&rings.area)
-                && finite(&rings.eps)
-        } else {
-            *rings == expected
-        };
+                    .fold(self.lattice.reference.span, |m, p| m.max(p.amax()));
+                let tol = 1e-9 * size;
+                let near = |a: &[Vec3], b: &[Vec3], t: f64| {
+                    a.iter().zip(b).all(|(p, q)| (p - q).amax() <= t)
+                };
+                let flat = |c: &[[Vec3; 4]]| c.iter().flatten().copied().collect::<Vec<_>>();
+                near(&flat(&rings.corners), &flat(&expected.corners), tol)
+                    && near(
+                        &flat(&rings.panel_corners),
+                        &flat(&expected.panel_corners),
+                        tol,
+                    )
+                    && near(&rings.colloc, &expected.colloc, tol)
+                    && near(&rings.normal, &expected.normal, 1e-9)
+                    && rings
+                        .area
+                        .iter()
+                        .zip(&expected.area)
+                        .chain(rings.eps.iter().zip(&expected.eps))
+                        .all(|(x, y)| (x - y).abs() <= 1e-9 * y.abs())
+            });
         if !same {
             return bad("the vortex rings are not those of this aircraft".into());
         }
