@@ -9,10 +9,13 @@
 # Stacked Borrows: rayon's crossbeam-epoch is known not to satisfy Stacked Borrows
 # (an intrusive-list cast in crossbeam-epoch/src/internal.rs; crossbeam-rs/crossbeam
 # PR #996 moved its own Miri CI to Tree Borrows), which stops every run that enters a
-# rayon parallel iterator before it reaches our code. The solver on a real aircraft
+# rayon parallel iterator before it reaches our code. -Zmiri-deterministic-floats:
+# Miri otherwise perturbs the results of sin, cos, exp, ... by random ulps on every
+# call, so the test's check that a restored state continues bit-identically (true
+# of native code) would fail by design. The solver on a real aircraft
 # is out of reach: Miri runs some 10^3-10^4 times slower than native code.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-export MIRIFLAGS="${MIRIFLAGS:--Zmiri-disable-isolation -Zmiri-tree-borrows}"
+export MIRIFLAGS="${MIRIFLAGS:--Zmiri-disable-isolation -Zmiri-tree-borrows -Zmiri-deterministic-floats}"
 cargo +nightly miri test --lib geometry::airfoil
 cargo +nightly miri test --test robust_miri
