@@ -12,10 +12,12 @@
 # rayon parallel iterator before it reaches our code. -Zmiri-deterministic-floats:
 # Miri otherwise perturbs the results of sin, cos, exp, ... by random ulps on every
 # call, so the test's check that a restored state continues bit-identically (true
-# of native code) would fail by design. The solver on a real aircraft
+# of native code) would fail by design. -Zmiri-ignore-leaks: rayon's global thread
+# pool is still alive when main returns, which Miri reports as an error (memory leaks
+# are valgrind's job, tools/valgrind-fmu.sh). The solver on a real aircraft
 # is out of reach: Miri runs some 10^3-10^4 times slower than native code.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-export MIRIFLAGS="${MIRIFLAGS:--Zmiri-disable-isolation -Zmiri-tree-borrows -Zmiri-deterministic-floats}"
+export MIRIFLAGS="${MIRIFLAGS:--Zmiri-disable-isolation -Zmiri-tree-borrows -Zmiri-deterministic-floats -Zmiri-ignore-leaks}"
 cargo +nightly miri test --lib geometry::airfoil
 cargo +nightly miri test --test robust_miri
