@@ -8,7 +8,7 @@ VENV     := .venv
 PY       := $(VENV)/bin/python
 CARGO    ?= cargo
 
-.PHONY: test demo fmu deps venv rust-test py-test bench bench-peer clean
+.PHONY: test demo fmu deps venv rust-test py-test bench bench-peer clean fuzz soak valgrind miri
 
 ## Debian packages: bindgen (used by the fmi crates) needs libclang.
 deps:
@@ -52,3 +52,16 @@ bench: deps
 ## The same case 1 in PteraSoftware 5.1.0 (own venv .venv-bench), ratio printed.
 bench-peer: deps
 	sh benches/bench-peer.sh
+
+## Robustness tools (issue 6), outside `make test` for time: coverage-guided fuzzing
+## (a crash lands in fuzz/regressions/, replayed by `make test`), the 100 000-step
+## soak, valgrind memcheck of the Python FMU tests, and miri on the C API.
+FUZZ_SECS ?= 60
+fuzz:
+	tools/fuzz.sh $(FUZZ_SECS)
+soak:
+	UVLM_SOAK_STEPS=100000 $(CARGO) test --release --test robust_soak -- --nocapture
+valgrind: fmu venv
+	tools/valgrind-fmu.sh $(PY)
+miri:
+	tools/miri.sh
