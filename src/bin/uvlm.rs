@@ -147,6 +147,12 @@ enum Command {
         /// Free (force-free) wake instead of the rigid wake of the linear theory.
         #[arg(long)]
         free_wake: bool,
+        /// Core factor of wing segments (Eq. 3.25; the thesis uses 1 for the canard).
+        #[arg(long, default_value_t = Settings::default().k_wing)]
+        k_wing: f64,
+        /// Core factor of wake segments (Eq. 3.25; the thesis uses 0.5 for the canard).
+        #[arg(long, default_value_t = Settings::default().k_wake)]
+        k_wake: f64,
         #[arg(long, default_value_t = Settings::default().rho)]
         rho: f64,
         #[arg(long)]
@@ -331,6 +337,8 @@ fn run(cli: Cli) -> Result<()> {
             steps_per_cycle,
             max_wake_rows,
             free_wake,
+            k_wing,
+            k_wake,
             rho,
             json,
         } => {
@@ -353,6 +361,8 @@ fn run(cli: Cli) -> Result<()> {
             };
             let settings = Settings {
                 free_wake,
+                k_wing,
+                k_wake,
                 rho,
                 max_wake_rows: max_wake_rows
                     .unwrap_or_else(|| Setup::default_wake_rows(&lattice, speed, setup.dt())),
