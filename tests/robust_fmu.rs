@@ -12,25 +12,6 @@ use serde_json::Value as Json;
 use sha2::{Digest, Sha256};
 use uvlm::fmi::types::*;
 
-/// Bytes of a fresh state of `s`, serialised by the FMU.
-fn serialised(s: &Slave) -> Vec<u8> {
-    let api = &s.fmu.api;
-    let mut state: fmi2FMUstate = std::ptr::null_mut();
-    assert_eq!(unsafe { (api.get_fmu_state)(s.c, &mut state) }, FMI2_OK);
-    let mut size = 0usize;
-    assert_eq!(
-        unsafe { (api.serialized_size)(s.c, state, &mut size) },
-        FMI2_OK
-    );
-    let mut bytes = vec![0 as fmi2Byte; size];
-    assert_eq!(
-        unsafe { (api.serialize)(s.c, state, bytes.as_mut_ptr(), size) },
-        FMI2_OK
-    );
-    assert_eq!(unsafe { (api.free_fmu_state)(s.c, &mut state) }, FMI2_OK);
-    bytes.into_iter().map(|b| b as u8).collect()
-}
-
 /// Splits the documented format (src/fmi/state.rs) into (header up to the payload
 /// length, JSON payload).
 fn split(bytes: &[u8]) -> (Vec<u8>, Json) {
@@ -144,7 +125,7 @@ fn forged_states_with_a_valid_checksum_are_checked_not_trusted() {
     for k in 0..3 {
         assert_eq!(s.do_step(k as f64 * h, h), FMI2_OK);
     }
-    let good = serialised(&s);
+    let good = s.serialised_state();
     let (header, payload) = split(&good);
     assert_eq!(
         sign(&header, &payload).len(),

@@ -49,7 +49,6 @@ fn long_run_keeps_memory_flat_and_outputs_finite() {
     let h = fmu.model.step_size;
     let elevator = fmu.elevator();
     let names = output_names();
-    let api = &fmu.api;
     // warm-up: the wake reaches its full length, allocations reach their sizes
     let warmup = (4 * rows as usize).min(steps / 4).max(1);
     let (mut baseline, mut heap_baseline) = (0, 0);
@@ -83,19 +82,7 @@ fn long_run_keeps_memory_flat_and_outputs_finite() {
         assert!(wake >= 0 && wake as usize <= rows as usize * fmu.model.lattice.strips.len());
         if k % 100 == 50 {
             // a state taken, serialised and freed
-            let mut state: fmi2FMUstate = std::ptr::null_mut();
-            assert_eq!(unsafe { (api.get_fmu_state)(s.c, &mut state) }, FMI2_OK);
-            let mut size = 0usize;
-            assert_eq!(
-                unsafe { (api.serialized_size)(s.c, state, &mut size) },
-                FMI2_OK
-            );
-            let mut bytes = vec![0 as fmi2Byte; size];
-            assert_eq!(
-                unsafe { (api.serialize)(s.c, state, bytes.as_mut_ptr(), size) },
-                FMI2_OK
-            );
-            assert_eq!(unsafe { (api.free_fmu_state)(s.c, &mut state) }, FMI2_OK);
+            s.serialised_state();
         }
         if k + 1 == warmup {
             baseline = rss();

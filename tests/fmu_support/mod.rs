@@ -286,6 +286,26 @@ pub struct Slave {
 unsafe impl Send for Slave {}
 
 impl Slave {
+    /// Bytes of a fresh state of this instance, serialised by the FMU (the state is
+    /// taken, serialised and freed; every call must return fmi2OK).
+    pub fn serialised_state(&self) -> Vec<u8> {
+        let api = &self.fmu.api;
+        let mut state: fmi2FMUstate = std::ptr::null_mut();
+        assert_eq!(unsafe { (api.get_fmu_state)(self.c, &mut state) }, FMI2_OK);
+        let mut size = 0usize;
+        assert_eq!(
+            unsafe { (api.serialized_size)(self.c, state, &mut size) },
+            FMI2_OK
+        );
+        let mut bytes = vec![0 as fmi2Byte; size];
+        assert_eq!(
+            unsafe { (api.serialize)(self.c, state, bytes.as_mut_ptr(), size) },
+            FMI2_OK
+        );
+        assert_eq!(unsafe { (api.free_fmu_state)(self.c, &mut state) }, FMI2_OK);
+        bytes.into_iter().map(|b| b as u8).collect()
+    }
+
     /// fmi2Instantiate with the FMU's GUID and resources; `None` if it failed
     /// (then the log is returned).
     pub fn try_new(
