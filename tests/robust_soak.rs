@@ -9,6 +9,12 @@
 //! allocator slack). `UVLM_SOAK_STEPS` sets the number of doSteps: `make test` runs a
 //! short soak (the default, 300 steps), `make soak` the full 100 000 of the issue.
 //! Alone in its test binary, so that the memory measured is this run's.
+//!
+//! glibc's per-thread caches (tcache) keep freed chunks that `mallinfo2` still
+//! counts as in use; as the solver's threads meet new allocation sizes their caches
+//! fill, which reads as a slow creep of ~100 B/step without any leak. The test
+//! therefore runs itself again in a child process with the tcache disabled
+//! (`GLIBC_TUNABLES=glibc.malloc.tcache_count=0`), where the heap in use is exact.
 
 mod fmu_support;
 
@@ -34,8 +40,26 @@ fn rss() -> u64 {
     kb * 1024
 }
 
+const NO_TCACHE: &str = "glibc.malloc.tcache_count=0";
+
 #[test]
 fn long_run_keeps_memory_flat_and_outputs_finite() {
+    if std::env::var("GLIBC_TUNABLES").map_or(true, |t| !t.contains(NO_TCACHE)) {
+        let out = std::process::Command::new(std::env::current_exe().expect("test binary"))
+            .env("GLIBC_TUNABLES", NO_TCACHE)
+            .args([
+                "long_run_keeps_memory_flat_and_outputs_finite",
+                "--exact",
+                "--nocapture",
+                "--test-threads=1",
+            ])
+            .output()
+            .expect("re-running the soak test without tcache");
+        print!("{}", String::from_utf8_lossy(&out.stdout));
+        eprint!("{}", String::from_utf8_lossy(&out.stderr));
+        assert!(out.status.success(), "the soak run failed: {}", out.status);
+        return;
+    }
     let steps: usize = std::env::var("UVLM_SOAK_STEPS")
         .ok()
         .and_then(|s| s.parse().ok())
