@@ -251,8 +251,53 @@ pub struct Field {
     eps: Vec<f64>,
 }
 
-/// Target points evaluated together, one per SIMD lane.
-pub(crate) const LANES: usize = 4;
+/// Target points evaluated together, one per SIMD lane (one AVX-512 register of
+/// f64; two AVX2 registers).
+pub(crate) const LANES: usize = 8;
+
+/// Instruction set of the vectorised sums, detected at run time: every path
+/// evaluates the same law with the same cut-off and sums each point's segments in
+/// their stored order; they differ only in the rounding of the last bits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Isa {
+    /// AVX-512F: square roots and the division by reciprocal (square-root)
+    /// estimates refined by two Newton-Raphson steps ([`Field::lanes_avx512`]).
+    Avx512,
+    /// The portable code compiled for AVX2.
+    Avx2,
+    /// The portable code for the baseline target.
+    Generic,
+}
+
+impl Isa {
+    /// The fastest path the processor supports.
+    pub(crate) fn detect() -> Isa {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                return Isa::Avx512;
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                return Isa::Avx2;
+            }
+        }
+        Isa::Generic
+    }
+
+    /// The paths this processor can run (for the tests that compare them).
+    #[cfg(test)]
+    pub(crate) fn available() -> Vec<Isa> {
+        let best = Isa::detect();
+        [Isa::Avx512, Isa::Avx2, Isa::Generic]
+            .into_iter()
+            .filter(|i| match best {
+                Isa::Avx512 => true,
+                Isa::Avx2 => *i != Isa::Avx512,
+                Isa::Generic => *i == Isa::Generic,
+            })
+            .collect()
+    }
+}
 
 impl Field {
     pub fn with_capacity(n: usize) -> Field {
@@ -398,8 +443,9 @@ impl Field {
         out
     }
 
-    /// Sum over the segments `range` at `LANES` points (dispatches to an AVX2 build
-    /// of the same code where the processor has it; same operations, same result).
+    /// Sum over the segments `range` at `LANES` points, on the fastest path the
+    /// processor has ([`Isa::detect`]); `core` (per segment, `k * eps * len`) is
+    /// None for segments without core.
     pub(crate) fn lanes(
         &self,
         px: &[f64; LANES],
@@ -408,21 +454,48 @@ impl Field {
         core: Option<&[f64]>,
         range: std::ops::Range<usize>,
     ) -> [[f64; LANES]; 3] {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: the processor supports AVX2 (checked just above).
-                return unsafe {
+        self.lanes_on(Isa::detect(), px, py, pz, core, range)
+    }
+
+    /// [`Field::lanes`] on the path `isa`, which the processor must support
+    /// (panics otherwise).
+    pub(crate) fn lanes_on(
+        &self,
+        isa: Isa,
+        px: &[f64; LANES],
+        py: &[f64; LANES],
+        pz: &[f64; LANES],
+        core: Option<&[f64]>,
+        range: std::ops::Range<usize>,
+    ) -> [[f64; LANES]; 3] {
+        assert!(range.end <= self.len() && core.is_none_or(|c| c.len() >= range.end));
+        match isa {
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx512 => {
+                assert!(std::arch::is_x86_feature_detected!("avx512f"));
+                // SAFETY: the processor supports AVX-512F (asserted just above).
+                unsafe {
+                    match core {
+                        Some(c) => self.lanes_avx512::<false>(px, py, pz, c, range),
+                        None => self.lanes_avx512::<true>(px, py, pz, &[], range),
+                    }
+                }
+            }
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx2 => {
+                assert!(std::arch::is_x86_feature_detected!("avx2"));
+                // SAFETY: the processor supports AVX2 (asserted just above).
+                unsafe {
                     match core {
                         Some(c) => self.lanes_avx2::<false>(px, py, pz, c, range),
                         None => self.lanes_avx2::<true>(px, py, pz, &[], range),
                     }
-                };
+                }
             }
-        }
-        match core {
-            Some(c) => self.lanes_generic::<false>(px, py, pz, c, range),
-            None => self.lanes_generic::<true>(px, py, pz, &[], range),
+            _ => match core {
+                Some(c) => self.lanes_generic::<false>(px, py, pz, c, range),
+                None => self.lanes_generic::<true>(px, py, pz, &[], range),
+            },
         }
     }
 
@@ -439,6 +512,10 @@ impl Field {
         self.lanes_generic::<NO_CORE>(px, py, pz, core, range)
     }
 
+    /// The portable sum: per segment-point pair two square roots and one division
+    /// (a third square root with core). The cut-off tests compare squares
+    /// (|r1|^2 >= CUTOFF^2, |r1 x r2|^2 >= (CUTOFF |r0|)^2), so no root is taken
+    /// only for them.
     #[inline(always)]
     fn lanes_generic<const NO_CORE: bool>(
         &self,
@@ -449,11 +526,16 @@ impl Field {
         range: std::ops::Range<usize>,
     ) -> [[f64; LANES]; 3] {
         let mut acc = [[0.0; LANES]; 3];
+        const CUT2: f64 = CUTOFF * CUTOFF;
         for j in range {
             let (ax, ay, az) = (self.ax[j], self.ay[j], self.az[j]);
             let (bx, by, bz) = (self.bx[j], self.by[j], self.bz[j]);
             let (rx, ry, rz) = (bx - ax, by - ay, bz - az);
             let (g, len) = (self.g[j], self.len[j]);
+            if !(len > 0.0) {
+                continue;
+            }
+            let cut_cross = CUT2 * (len * len);
             let c = if NO_CORE { 0.0 } else { core[j] };
             for l in 0..LANES {
                 let (x1, y1, z1) = (px[l] - ax, py[l] - ay, pz[l] - az);
@@ -462,13 +544,18 @@ impl Field {
                 let cy = z1 * x2 - x1 * z2;
                 let cz = x1 * y2 - y1 * x2;
                 let c2 = cx * cx + cy * cy + cz * cz;
-                let n1 = (x1 * x1 + y1 * y1 + z1 * z1).sqrt();
-                let n2 = (x2 * x2 + y2 * y2 + z2 * z2).sqrt();
-                let cn = c2.sqrt();
-                let d = if NO_CORE { c2 } else { (cn + c) * (cn + c) };
+                let q1 = x1 * x1 + y1 * y1 + z1 * z1;
+                let q2 = x2 * x2 + y2 * y2 + z2 * z2;
+                let (n1, n2) = (q1.sqrt(), q2.sqrt());
+                let d = if NO_CORE {
+                    c2
+                } else {
+                    let cn = c2.sqrt();
+                    (cn + c) * (cn + c)
+                };
                 let t = (rx * x1 + ry * y1 + rz * z1) * n2 - (rx * x2 + ry * y2 + rz * z2) * n1;
                 let s = g * t / (n1 * n2 * d);
-                let valid = n1 >= CUTOFF && n2 >= CUTOFF && cn >= CUTOFF * len && len > 0.0;
+                let valid = q1 >= CUT2 && q2 >= CUT2 && c2 >= cut_cross;
                 let s = if valid { s } else { 0.0 };
                 acc[0][l] += cx * s;
                 acc[1][l] += cy * s;
@@ -477,6 +564,131 @@ impl Field {
         }
         acc
     }
+
+    /// The AVX-512 sum, one target per lane: the same law, cut-off and segment
+    /// order as [`Field::lanes_generic`], with 1/|r1|, 1/|r2| (and |r1 x r2| =
+    /// c2/sqrt(c2) with core) from `vrsqrt14pd` and the division from `vrcp14pd`,
+    /// each estimate (relative error < 2^-14) refined by two Newton-Raphson steps
+    /// to about one ulp ([`rsqrt_nr`], [`rcp_nr`]); the square-root and divide
+    /// units are the bottleneck of the portable code. The cross product is formed
+    /// without fused multiply-adds, rounded exactly like [`segment`]'s, so the
+    /// ill-conditioned part of the law (points near a segment's line) agrees
+    /// bitwise; the rest is well-conditioned.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn lanes_avx512<const NO_CORE: bool>(
+        &self,
+        px: &[f64; LANES],
+        py: &[f64; LANES],
+        pz: &[f64; LANES],
+        core: &[f64],
+        range: std::ops::Range<usize>,
+    ) -> [[f64; LANES]; 3] {
+        use std::arch::x86_64::*;
+        // SAFETY: each array holds LANES = 8 f64, exactly one unaligned 512-bit load.
+        let (px, py, pz) = unsafe {
+            (
+                _mm512_loadu_pd(px.as_ptr()),
+                _mm512_loadu_pd(py.as_ptr()),
+                _mm512_loadu_pd(pz.as_ptr()),
+            )
+        };
+        const CUT2: f64 = CUTOFF * CUTOFF;
+        let cut2 = _mm512_set1_pd(CUT2);
+        let (mut ux, mut uy, mut uz) = (
+            _mm512_setzero_pd(),
+            _mm512_setzero_pd(),
+            _mm512_setzero_pd(),
+        );
+        for j in range {
+            let len = self.len[j];
+            if !(len > 0.0) {
+                continue;
+            }
+            let (ax, ay, az) = (self.ax[j], self.ay[j], self.az[j]);
+            let (bx, by, bz) = (self.bx[j], self.by[j], self.bz[j]);
+            let (rx, ry, rz) = (
+                _mm512_set1_pd(bx - ax),
+                _mm512_set1_pd(by - ay),
+                _mm512_set1_pd(bz - az),
+            );
+            let x1 = _mm512_sub_pd(px, _mm512_set1_pd(ax));
+            let y1 = _mm512_sub_pd(py, _mm512_set1_pd(ay));
+            let z1 = _mm512_sub_pd(pz, _mm512_set1_pd(az));
+            let x2 = _mm512_sub_pd(px, _mm512_set1_pd(bx));
+            let y2 = _mm512_sub_pd(py, _mm512_set1_pd(by));
+            let z2 = _mm512_sub_pd(pz, _mm512_set1_pd(bz));
+            let cx = _mm512_sub_pd(_mm512_mul_pd(y1, z2), _mm512_mul_pd(z1, y2));
+            let cy = _mm512_sub_pd(_mm512_mul_pd(z1, x2), _mm512_mul_pd(x1, z2));
+            let cz = _mm512_sub_pd(_mm512_mul_pd(x1, y2), _mm512_mul_pd(y1, x2));
+            let c2 = _mm512_fmadd_pd(cz, cz, _mm512_fmadd_pd(cy, cy, _mm512_mul_pd(cx, cx)));
+            let q1 = _mm512_fmadd_pd(z1, z1, _mm512_fmadd_pd(y1, y1, _mm512_mul_pd(x1, x1)));
+            let q2 = _mm512_fmadd_pd(z2, z2, _mm512_fmadd_pd(y2, y2, _mm512_mul_pd(x2, x2)));
+            let valid = _mm512_cmp_pd_mask::<_CMP_GE_OQ>(q1, cut2)
+                & _mm512_cmp_pd_mask::<_CMP_GE_OQ>(q2, cut2)
+                & _mm512_cmp_pd_mask::<_CMP_GE_OQ>(c2, _mm512_set1_pd(CUT2 * (len * len)));
+            if valid == 0 {
+                continue;
+            }
+            let t1 = _mm512_fmadd_pd(rz, z1, _mm512_fmadd_pd(ry, y1, _mm512_mul_pd(rx, x1)));
+            let t2 = _mm512_fmadd_pd(rz, z2, _mm512_fmadd_pd(ry, y2, _mm512_mul_pd(rx, x2)));
+            let t = _mm512_fmsub_pd(t1, rsqrt_nr(q1), _mm512_mul_pd(t2, rsqrt_nr(q2)));
+            let d = if NO_CORE {
+                c2
+            } else {
+                let cn = _mm512_add_pd(_mm512_mul_pd(c2, rsqrt_nr(c2)), _mm512_set1_pd(core[j]));
+                _mm512_mul_pd(cn, cn)
+            };
+            let s = _mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(self.g[j]), t), rcp_nr(d));
+            // invalid lanes (cut-off; their estimates may be inf or NaN) add nothing
+            let s = _mm512_maskz_mov_pd(valid, s);
+            ux = _mm512_fmadd_pd(cx, s, ux);
+            uy = _mm512_fmadd_pd(cy, s, uy);
+            uz = _mm512_fmadd_pd(cz, s, uz);
+        }
+        let mut acc = [[0.0; LANES]; 3];
+        // SAFETY: each row of `acc` holds LANES = 8 f64, exactly one 512-bit store.
+        unsafe {
+            _mm512_storeu_pd(acc[0].as_mut_ptr(), ux);
+            _mm512_storeu_pd(acc[1].as_mut_ptr(), uy);
+            _mm512_storeu_pd(acc[2].as_mut_ptr(), uz);
+        }
+        acc
+    }
+}
+
+/// 1/sqrt(x) per lane: the 14-bit estimate and two Newton-Raphson steps
+/// y <- y + y/2 (1 - x y^2), each squaring the relative error (2^-14 -> 2^-28 ->
+/// below 2^-53), so the result is within about one ulp.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+fn rsqrt_nr(x: std::arch::x86_64::__m512d) -> std::arch::x86_64::__m512d {
+    use std::arch::x86_64::*;
+    let one = _mm512_set1_pd(1.0);
+    let half = _mm512_set1_pd(0.5);
+    let mut y = _mm512_rsqrt14_pd(x);
+    for _ in 0..2 {
+        let e = _mm512_fnmadd_pd(_mm512_mul_pd(x, y), y, one);
+        y = _mm512_fmadd_pd(_mm512_mul_pd(y, half), e, y);
+    }
+    y
+}
+
+/// 1/x per lane: the 14-bit estimate and two Newton-Raphson steps
+/// y <- y + y (1 - x y) (error 2^-14 -> 2^-28 -> below 2^-53).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+fn rcp_nr(x: std::arch::x86_64::__m512d) -> std::arch::x86_64::__m512d {
+    use std::arch::x86_64::*;
+    let one = _mm512_set1_pd(1.0);
+    let mut y = _mm512_rcp14_pd(x);
+    for _ in 0..2 {
+        let e = _mm512_fnmadd_pd(x, y, one);
+        y = _mm512_fmadd_pd(y, e, y);
+    }
+    y
 }
 
 /// Coordinates of up to `LANES` points, one per lane; unused lanes repeat the
@@ -519,6 +731,127 @@ impl Sources {
             Sources::Direct(s) => induced(points, s, k),
             Sources::Fast(f) => f.induced(points, k),
             Sources::Tree(t) => t.induced(points),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Deterministic pseudo-random numbers in [-1, 1) (xorshift64*).
+    struct Random(u64);
+    impl Random {
+        fn next(&mut self) -> f64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            let r = self.0.wrapping_mul(0x2545_f491_4f6c_dd1d);
+            (r >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        }
+        fn vec(&mut self) -> Vec3 {
+            Vec3::new(self.next(), self.next(), self.next())
+        }
+    }
+
+    /// Segments with target points around each: random ones, near-singular ones
+    /// (1e-7 .. 1e-4 from the line, beside the segment and beyond its ends, near an
+    /// end point) and the cut-off cases (on the line, on the end points, zero
+    /// length).
+    fn cases() -> Vec<(Vec3, Vec3, f64, f64, Vec<Vec3>)> {
+        let mut rnd = Random(0x9e37_79b9_7f4a_7c15);
+        let mut out = Vec::new();
+        for n in 0..200 {
+            let a = rnd.vec();
+            let b = if n % 25 == 0 { a } else { a + rnd.vec() * 0.5 };
+            let (gamma, eps) = (2.0 * rnd.next(), 0.05 + 0.05 * rnd.next());
+            let r0 = b - a;
+            let normal = r0.cross(&rnd.vec()).normalize();
+            let mut p: Vec<Vec3> = (0..8).map(|_| a + rnd.vec() * 2.0).collect();
+            for h in [1e-7, 1e-6, 1e-5, 1e-4] {
+                for t in [-0.7, 0.001, 0.3, 0.999, 1.6] {
+                    p.push(a + r0 * t + normal * h);
+                }
+                p.push(a + normal.cross(&r0).normalize() * h);
+            }
+            p.extend([a, b, a + r0 * 0.37, a - r0 * 0.5, b + r0 * 2.0]);
+            out.push((a, b, gamma, eps, p));
+        }
+        out
+    }
+
+    /// Every path agrees with the scalar law [`segment`] to 1e-14 of the
+    /// velocity scale G/(4 pi h) of a segment at distance h from its line (the
+    /// law's conditioning there: rounding of r1/|r1| - r2/|r2| is amplified by
+    /// 1/h), and is exactly zero in the cut-off cases, with and without core.
+    #[test]
+    fn all_paths_agree_with_the_scalar_segment_law() {
+        let mut worst = 0.0f64;
+        for isa in Isa::available() {
+            for k in [0.0, 0.7] {
+                for (a, b, gamma, eps, points) in cases() {
+                    let mut f = Field::default();
+                    f.push_unchecked(&a, &b, gamma, eps);
+                    let core = [k * eps * (b - a).norm()];
+                    let core = (k != 0.0).then_some(&core[..]);
+                    for p in points.chunks(LANES) {
+                        let (px, py, pz) = lanes_of(p);
+                        let v = f.lanes_on(isa, &px, &py, &pz, core, 0..1);
+                        for (l, q) in p.iter().enumerate() {
+                            let got = Vec3::new(v[0][l], v[1][l], v[2][l]);
+                            let want = segment(q, &a, &b, gamma, k * eps);
+                            if want == Vec3::zeros() {
+                                assert_eq!(got, want, "{isa:?} cut-off at {q} of {a} {b}");
+                                continue;
+                            }
+                            let h = (q - a).cross(&(q - b)).norm() / (b - a).norm();
+                            let scale = gamma.abs() / (FOUR_PI * h);
+                            let err = (got - want).norm() / scale;
+                            worst = worst.max(err);
+                            assert!(err < 1e-14, "{isa:?} k {k}: {got} vs {want}, {err:e}");
+                        }
+                    }
+                }
+            }
+        }
+        eprintln!("largest difference {worst:.2e} of the velocity scale");
+    }
+
+    /// The sum over many segments (a tail of targets that does not fill the
+    /// lanes) equals the sum of the scalar law, is independent of the thread
+    /// count and bitwise repeatable.
+    #[test]
+    fn field_sum_equals_the_scalar_sum_and_is_repeatable() {
+        let mut rnd = Random(12345);
+        let mut f = Field::default();
+        let mut list = Vec::new();
+        for _ in 0..300 {
+            let a = rnd.vec();
+            let b = a + rnd.vec() * 0.3;
+            let (g, eps) = (rnd.next(), 0.1);
+            f.push(&a, &b, g, eps);
+            list.push((a, b, g, eps));
+        }
+        let points: Vec<Vec3> = (0..37).map(|_| rnd.vec() * 1.5).collect();
+        for k in [0.0, 0.5] {
+            let fast = f.induced(&points, k);
+            for (p, v) in points.iter().zip(&fast) {
+                let mut want = Vec3::zeros();
+                let mut scale = 0.0;
+                for (a, b, g, eps) in &list {
+                    want += segment(p, a, b, *g, k * eps);
+                    let h = (p - a).cross(&(p - b)).norm() / (b - a).norm();
+                    scale += g.abs() / (FOUR_PI * h);
+                }
+                assert!((v - want).norm() < 1e-14 * scale, "{v} vs {want}");
+            }
+            let one = rayon::ThreadPoolBuilder::new()
+                .num_threads(1)
+                .build()
+                .unwrap()
+                .install(|| f.induced(&points, k));
+            assert_eq!(fast, one);
+            assert_eq!(fast, f.induced(&points, k));
         }
     }
 }
