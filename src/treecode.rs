@@ -25,7 +25,7 @@
 //! vertices and load points are neighbours), each target's sum in a fixed order, so
 //! results do not depend on the thread count.
 
-use crate::kernel::{lanes_of, Field, LANES};
+use crate::kernel::{lanes_of, Field, Isa, LANES};
 use crate::Vec3;
 use rayon::prelude::*;
 
@@ -37,34 +37,179 @@ const LEAF: usize = 24;
 const NM: usize = (P + 1) * (P + 2) * (P + 3) / 6;
 const NC: usize = (P + 2) * (P + 3) * (P + 4) / 6;
 
-/// Multi-indices (kx, ky, kz) with |k| <= n in graded order, with a lookup table.
-#[derive(Debug, Clone)]
-struct Indices {
-    list: Vec<[usize; 3]>,
-    /// index of (kx, ky, kz) at kx * m^2 + ky * m + kz, m = n + 1 (usize::MAX if |k| > n)
-    table: Vec<usize>,
-    m: usize,
-}
+/// Multi-indices (kx, ky, kz) with |k| <= P + 1 in graded order (|k| ascending,
+/// then kx and ky descending): the first NM are those of the moments.
+const INDICES: [[usize; 3]; NC] = indices();
 
-impl Indices {
-    fn new(n: usize) -> Indices {
-        let m = n + 1;
-        let mut list = Vec::new();
-        let mut table = vec![usize::MAX; m * m * m];
-        for order in 0..=n {
-            for kx in (0..=order).rev() {
-                for ky in (0..=order - kx).rev() {
-                    let kz = order - kx - ky;
-                    table[kx * m * m + ky * m + kz] = list.len();
-                    list.push([kx, ky, kz]);
-                }
+const fn indices() -> [[usize; 3]; NC] {
+    let mut list = [[0; 3]; NC];
+    let mut n = 0;
+    let mut order = 0;
+    while order <= P + 1 {
+        let mut kx = order + 1;
+        while kx > 0 {
+            kx -= 1;
+            let mut ky = order - kx + 1;
+            while ky > 0 {
+                ky -= 1;
+                list[n] = [kx, ky, order - kx - ky];
+                n += 1;
             }
         }
-        Indices { list, table, m }
+        order += 1;
     }
-    fn at(&self, k: [usize; 3]) -> usize {
-        self.table[k[0] * self.m * self.m + k[1] * self.m + k[2]]
+    list
+}
+
+/// Index of `k` in [`INDICES`] (NC if |k| > P + 1).
+const fn position(k: [usize; 3]) -> usize {
+    let mut q = 0;
+    while q < NC {
+        let m = INDICES[q];
+        if m[0] == k[0] && m[1] == k[1] && m[2] == k[2] {
+            return q;
+        }
+        q += 1;
     }
+    NC
+}
+
+/// For coefficient q: index of k - by e_i for i = x, y, z (NC, a zero slot, where
+/// k_i < by).
+const fn shifted(by: usize) -> [[usize; 3]; NC] {
+    let mut out = [[NC; 3]; NC];
+    let mut q = 0;
+    while q < NC {
+        let mut i = 0;
+        while i < 3 {
+            let mut k = INDICES[q];
+            if k[i] >= by {
+                k[i] -= by;
+                out[q][i] = position(k);
+            }
+            i += 1;
+        }
+        q += 1;
+    }
+    out
+}
+const MINUS1: [[usize; 3]; NC] = shifted(1);
+const MINUS2: [[usize; 3]; NC] = shifted(2);
+
+/// For moment q: index of k + e_i in the coefficients, i = x, y, z.
+const PLUS1: [[usize; 3]; NM] = {
+    let mut out = [[0; 3]; NM];
+    let mut q = 0;
+    while q < NM {
+        let mut i = 0;
+        while i < 3 {
+            let mut k = INDICES[q];
+            k[i] += 1;
+            out[q][i] = position(k);
+            i += 1;
+        }
+        q += 1;
+    }
+    out
+};
+
+/// (2|k| - 1) / |k| and (|k| - 1) / |k| of coefficient k (the recurrence).
+const FACTORS: [(f64, f64); NC] = factors();
+
+const fn factors() -> [(f64, f64); NC] {
+    let mut out = [(0.0, 0.0); NC];
+    let mut q = 1;
+    while q < NC {
+        let k = INDICES[q];
+        let n = (k[0] + k[1] + k[2]) as f64;
+        out[q] = ((2.0 * n - 1.0) / n, (n - 1.0) / n);
+        q += 1;
+    }
+    out
+}
+
+/// For monomial q >= 1: (index of k - e_i, i) with i its first non-zero
+/// component, so that s^k = s^(k - e_i) s_i.
+const PARENT: [(usize, usize); NM] = parents();
+
+const fn parents() -> [(usize, usize); NM] {
+    let mut out = [(0, 0); NM];
+    let mut q = 1;
+    while q < NM {
+        let mut k = INDICES[q];
+        let i = if k[0] > 0 {
+            0
+        } else if k[1] > 0 {
+            1
+        } else {
+            2
+        };
+        k[i] -= 1;
+        out[q] = (position(k), i);
+        q += 1;
+    }
+    out
+}
+
+/// The NM monomials s^k (|k| <= P) of `s` in graded order.
+fn monomials(s: &Vec3) -> [f64; NM] {
+    let mut m = [1.0; NM];
+    for q in 1..NM {
+        let (p, i) = PARENT[q];
+        m[q] = m[p] * s[i];
+    }
+    m
+}
+
+/// Terms of the moment shift (M2M) (s' + delta)^k = sum_{j <= k} C(k, j) s'^j
+/// delta^(k - j): (index of k, of j, of k - j, C(k, j) = prod_i C(k_i, j_i)).
+const M2M: [(usize, usize, usize, f64); M2M_LEN] = m2m();
+const M2M_LEN: usize = {
+    let mut n = 0;
+    let mut q = 0;
+    while q < NM {
+        let k = INDICES[q];
+        n += (k[0] + 1) * (k[1] + 1) * (k[2] + 1);
+        q += 1;
+    }
+    n
+};
+
+const fn binomial(n: usize, k: usize) -> f64 {
+    let mut c = 1.0;
+    let mut i = 0;
+    while i < k {
+        c = c * (n - i) as f64 / (i + 1) as f64;
+        i += 1;
+    }
+    c
+}
+
+const fn m2m() -> [(usize, usize, usize, f64); M2M_LEN] {
+    let mut out = [(0, 0, 0, 0.0); M2M_LEN];
+    let mut n = 0;
+    let mut q = 0;
+    while q < NM {
+        let k = INDICES[q];
+        let mut jx = 0;
+        while jx <= k[0] {
+            let mut jy = 0;
+            while jy <= k[1] {
+                let mut jz = 0;
+                while jz <= k[2] {
+                    let c = binomial(k[0], jx) * binomial(k[1], jy) * binomial(k[2], jz);
+                    let rest = [k[0] - jx, k[1] - jy, k[2] - jz];
+                    out[n] = (q, position([jx, jy, jz]), position(rest), c);
+                    n += 1;
+                    jz += 1;
+                }
+                jy += 1;
+            }
+            jx += 1;
+        }
+        q += 1;
+    }
+    out
 }
 
 #[derive(Debug, Clone)]
@@ -75,8 +220,6 @@ struct Node {
     radius: f64,
     /// Children (index of the first; the second follows its subtree), None for a leaf.
     children: Option<(usize, usize)>,
-    /// Moments M^k (x, y, z components) for |k| <= P about `center`.
-    moments: Vec<[f64; 3]>,
 }
 
 /// Segments sorted into a cluster tree with multipole moments.
@@ -85,78 +228,31 @@ pub struct Tree {
     field: Field,
     nodes: Vec<Node>,
     theta: f64,
-    moments: Indices,
-    /// For coefficient index k: index of k - e_i for i = x, y, z (NC, a zero slot,
-    /// where k_i = 0) ...
-    minus1: Vec<[usize; 3]>,
-    /// ... and of k - 2 e_i.
-    minus2: Vec<[usize; 3]>,
-    /// (2|k| - 1) / |k| and (|k| - 1) / |k| of coefficient k.
-    factors: Vec<(f64, f64)>,
-    /// For moment index k: index of k + e_i in the coefficients, and -(k_i + 1).
-    plus1: Vec<[(usize, f64); 3]>,
+    /// Per node: the moments M^k (x, y, z components) for |k| <= P about its centre.
+    moments: Vec<[[f64; 3]; NM]>,
+    /// Per node: the far-field vectors V_c = sum over (k, i) with k + e_i = c of
+    /// -(k_i + 1) e_i x M^k, so that u = sum_c a_c V_c (c = 0 has none).
+    far: Vec<[[f64; 3]; NC]>,
 }
 
 impl Tree {
     /// The tree of `field` (segments without core) with opening angle `theta` (< 1).
     pub fn new(field: Field, theta: f64) -> Tree {
-        let moments = Indices::new(P);
-        let coefficients = Indices::new(P + 1);
-        let shift = |k: &[usize; 3], i: usize, by: usize| {
-            if k[i] >= by {
-                let mut q = *k;
-                q[i] -= by;
-                coefficients.at(q)
-            } else {
-                NC
-            }
-        };
-        let factors = coefficients
-            .list
-            .iter()
-            .map(|k| {
-                let n = (k[0] + k[1] + k[2]).max(1) as f64;
-                ((2.0 * n - 1.0) / n, (n - 1.0) / n)
-            })
-            .collect();
-        let minus1 = coefficients
-            .list
-            .iter()
-            .map(|k| [0, 1, 2].map(|i| shift(k, i, 1)))
-            .collect();
-        let minus2 = coefficients
-            .list
-            .iter()
-            .map(|k| [0, 1, 2].map(|i| shift(k, i, 2)))
-            .collect();
-        let plus1 = moments
-            .list
-            .iter()
-            .map(|k| {
-                [0, 1, 2].map(|i| {
-                    let mut q = *k;
-                    q[i] += 1;
-                    (coefficients.at(q), -((k[i] + 1) as f64))
-                })
-            })
-            .collect();
         let n = field.len();
         let mut order: Vec<usize> = (0..n).collect();
         let mid: Vec<Vec3> = (0..n).map(|j| (field.a(j) + field.b(j)) * 0.5).collect();
         let mut tree = Tree {
-            field: Field::default(),
+            field,
             nodes: Vec::new(),
             theta,
-            moments,
-            minus1,
-            minus2,
-            factors,
-            plus1,
+            moments: Vec::new(),
+            far: Vec::new(),
         };
-        tree.field = field;
         if n > 0 {
             tree.split(&mut order, 0, &mid);
             tree.field = tree.field.permuted(&order);
+            tree.moments = vec![[[0.0; 3]; NM]; tree.nodes.len()];
+            tree.far = vec![[[0.0; 3]; NC]; tree.nodes.len()];
             tree.finish(0);
         }
         tree
@@ -172,7 +268,6 @@ impl Tree {
             center: Vec3::zeros(),
             radius: 0.0,
             children: None,
-            moments: Vec::new(),
         });
         if order.len() > LEAF {
             let mut lo = Vec3::repeat(f64::INFINITY);
@@ -195,7 +290,7 @@ impl Tree {
     }
 
     /// Centres, radii and moments, leaves from the segments, parents by shifting
-    /// their children's moments (M2M).
+    /// their children's moments (M2M); then the far-field vectors.
     fn finish(&mut self, id: usize) {
         let (start, end) = (self.nodes[id].start, self.nodes[id].end);
         if start == end {
@@ -217,8 +312,7 @@ impl Tree {
                     .max((self.field.b(j) - center).norm())
             })
             .fold(0.0, f64::max);
-        let nm = self.moments.list.len();
-        let mut m = vec![[0.0; 3]; nm];
+        let mut m = [[0.0; 3]; NM];
         match self.nodes[id].children {
             None => {
                 // 3-point Gauss-Legendre on [0, 1]: exact for |k| <= 5.
@@ -231,14 +325,16 @@ impl Tree {
                 for j in start..end {
                     let (a, b) = (self.field.a(j), self.field.b(j));
                     let dl = (b - a) * self.field.g(j);
-                    for (t, w) in gauss {
-                        let s = a + (b - a) * t - center;
-                        let pw = powers(&s);
-                        for (q, k) in self.moments.list.iter().enumerate() {
-                            let mono = w * pw[k[0]][0] * pw[k[1]][1] * pw[k[2]][2];
-                            for i in 0..3 {
-                                m[q][i] += mono * dl[i];
-                            }
+                    let mut w = [0.0; NM];
+                    for (t, wt) in gauss {
+                        let mono = monomials(&(a + (b - a) * t - center));
+                        for q in 0..NM {
+                            w[q] += wt * mono[q];
+                        }
+                    }
+                    for q in 0..NM {
+                        for i in 0..3 {
+                            m[q][i] += w[q] * dl[i];
                         }
                     }
                 }
@@ -247,34 +343,39 @@ impl Tree {
                 self.finish(l);
                 self.finish(r);
                 for c in [l, r] {
-                    let delta = self.nodes[c].center - center;
-                    let pw = powers(&delta);
-                    for (q, k) in self.moments.list.iter().enumerate() {
-                        // (s' + delta)^k = sum_{j <= k} C(k, j) s'^j delta^(k - j)
-                        for jx in 0..=k[0] {
-                            for jy in 0..=k[1] {
-                                for jz in 0..=k[2] {
-                                    let f = binomial(k[0], jx)
-                                        * binomial(k[1], jy)
-                                        * binomial(k[2], jz)
-                                        * pw[k[0] - jx][0]
-                                        * pw[k[1] - jy][1]
-                                        * pw[k[2] - jz][2];
-                                    let mc = self.nodes[c].moments[self.moments.at([jx, jy, jz])];
-                                    for i in 0..3 {
-                                        m[q][i] += f * mc[i];
-                                    }
-                                }
-                            }
+                    let delta = monomials(&(self.nodes[c].center - center));
+                    let mc = &self.moments[c];
+                    for &(q, j, rest, binom) in &M2M {
+                        let f = binom * delta[rest];
+                        for i in 0..3 {
+                            m[q][i] += f * mc[j][i];
                         }
                     }
+                }
+            }
+        }
+        let mut far = [[0.0; 3]; NC];
+        for (q, k) in INDICES[..NM].iter().enumerate() {
+            let mq = m[q];
+            for i in 0..3 {
+                let f = -((k[i] + 1) as f64);
+                // e_i x M
+                let cross = [
+                    [0.0, -mq[2], mq[1]],
+                    [mq[2], 0.0, -mq[0]],
+                    [-mq[1], mq[0], 0.0],
+                ][i];
+                let v = &mut far[PLUS1[q][i]];
+                for x in 0..3 {
+                    v[x] += f * cross[x];
                 }
             }
         }
         let node = &mut self.nodes[id];
         node.center = center;
         node.radius = radius;
-        node.moments = m;
+        self.moments[id] = m;
+        self.far[id] = far;
     }
 
     pub fn is_empty(&self) -> bool {
@@ -287,20 +388,51 @@ impl Tree {
         if self.is_empty() {
             return out;
         }
+        self.induced_on(Isa::detect(), points, &mut out);
+        out
+    }
+
+    /// [`Tree::induced`] on the path `isa` (supported by the processor) into `out`.
+    fn induced_on(&self, isa: Isa, points: &[Vec3], out: &mut [Vec3]) {
         out.par_chunks_mut(4 * LANES)
             .zip(points.par_chunks(4 * LANES))
             .for_each_init(Vec::new, |stack, (o, p)| {
                 for (o, p) in o.chunks_mut(LANES).zip(p.chunks(LANES)) {
-                    self.group(p, o, stack);
+                    self.group(isa, p, o, stack);
                 }
             });
-        out
+    }
+
+    /// [`Tree::group_body`] on the path `isa` (detected by the caller).
+    fn group(&self, isa: Isa, p: &[Vec3], out: &mut [Vec3], stack: &mut Vec<usize>) {
+        match isa {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `isa` comes from Isa::detect: the processor has AVX-512F.
+            Isa::Avx512 => unsafe { self.group_avx512(p, out, stack) },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `isa` comes from Isa::detect: the processor has AVX2.
+            Isa::Avx2 => unsafe { self.group_avx2(p, out, stack) },
+            _ => self.group_body(Isa::Generic, p, out, stack),
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn group_avx512(&self, p: &[Vec3], out: &mut [Vec3], stack: &mut Vec<usize>) {
+        self.group_body(Isa::Avx512, p, out, stack)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn group_avx2(&self, p: &[Vec3], out: &mut [Vec3], stack: &mut Vec<usize>) {
+        self.group_body(Isa::Avx2, p, out, stack)
     }
 
     /// Traversal for up to `LANES` targets together: a cluster far from the group's
     /// bounding ball goes by its expansion at each target, a near leaf by the
     /// vectorised direct sum.
-    fn group(&self, p: &[Vec3], out: &mut [Vec3], stack: &mut Vec<usize>) {
+    #[inline(always)]
+    fn group_body(&self, isa: Isa, p: &[Vec3], out: &mut [Vec3], stack: &mut Vec<usize>) {
         let (px, py, pz) = lanes_of(p);
         let mut lo = p[0];
         let mut hi = p[0];
@@ -316,23 +448,27 @@ impl Tree {
         while let Some(id) = stack.pop() {
             let node = &self.nodes[id];
             let dist = (gc - node.center).norm() - gr;
-            if dist > 0.0 && node.radius < self.theta * dist {
-                let v = self.expansion(node, &px, &py, &pz);
-                for i in 0..3 {
-                    for l in 0..LANES {
-                        acc[i][l] += v[i][l];
-                    }
+            let v = if dist > 0.0 && node.radius < self.theta * dist {
+                match isa {
+                    #[cfg(target_arch = "x86_64")]
+                    // SAFETY: `isa` is Avx512 only where the processor has AVX-512F.
+                    Isa::Avx512 => unsafe {
+                        expansion_avx512(&node.center, &self.far[id], &px, &py, &pz)
+                    },
+                    _ => expansion(&node.center, &self.far[id], &px, &py, &pz),
                 }
             } else if let Some((l, r)) = node.children {
                 // right first so that the left subtree is summed first
                 stack.push(r);
                 stack.push(l);
+                continue;
             } else {
-                let v = self.field.lanes(&px, &py, &pz, None, node.start..node.end);
-                for i in 0..3 {
-                    for l in 0..LANES {
-                        acc[i][l] += v[i][l];
-                    }
+                self.field
+                    .lanes_on(isa, &px, &py, &pz, None, node.start..node.end)
+            };
+            for i in 0..3 {
+                for l in 0..LANES {
+                    acc[i][l] += v[i][l];
                 }
             }
         }
@@ -340,66 +476,124 @@ impl Tree {
             *o = Vec3::new(acc[0][l], acc[1][l], acc[2][l]);
         }
     }
+}
 
-    /// Far-field velocity of `node` at the `LANES` points.
-    #[inline]
-    fn expansion(
-        &self,
-        node: &Node,
-        px: &[f64; LANES],
-        py: &[f64; LANES],
-        pz: &[f64; LANES],
-    ) -> [[f64; LANES]; 3] {
-        // a[NC] stays zero: the slot of the indices k - e_i with k_i = 0
-        let mut a = [[0.0; LANES]; NC + 1];
-        let mut d = [[0.0; LANES]; 3];
-        let mut inv_r2 = [0.0; LANES];
+/// Far-field velocity u = sum_c a_c(d) V_c of a cluster with centre `center` and
+/// far-field vectors `far` at the `LANES` points (d = x - centre), the Taylor
+/// coefficients a_c by the recurrence of the module doc.
+#[inline(always)]
+fn expansion(
+    center: &Vec3,
+    far: &[[f64; 3]; NC],
+    px: &[f64; LANES],
+    py: &[f64; LANES],
+    pz: &[f64; LANES],
+) -> [[f64; LANES]; 3] {
+    // a[NC] stays zero: the slot of the indices k - e_i with k_i = 0
+    let mut a = [[0.0; LANES]; NC + 1];
+    let mut d = [[0.0; LANES]; 3];
+    let mut inv_r2 = [0.0; LANES];
+    for l in 0..LANES {
+        d[0][l] = px[l] - center.x;
+        d[1][l] = py[l] - center.y;
+        d[2][l] = pz[l] - center.z;
+        let r2 = d[0][l] * d[0][l] + d[1][l] * d[1][l] + d[2][l] * d[2][l];
+        inv_r2[l] = 1.0 / r2;
+        a[0][l] = 1.0 / r2.sqrt();
+    }
+    let (mut ux, mut uy, mut uz) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
+    for q in 1..NC {
+        let [m0, m1, m2] = MINUS1[q];
+        let [n0, n1, n2] = MINUS2[q];
+        let (f1, f2) = FACTORS[q];
+        let mut aq = [0.0; LANES];
         for l in 0..LANES {
-            d[0][l] = px[l] - node.center.x;
-            d[1][l] = py[l] - node.center.y;
-            d[2][l] = pz[l] - node.center.z;
-            let r2 = d[0][l] * d[0][l] + d[1][l] * d[1][l] + d[2][l] * d[2][l];
-            inv_r2[l] = 1.0 / r2;
-            a[0][l] = 1.0 / r2.sqrt();
+            let s1 = d[0][l] * a[m0][l] + d[1][l] * a[m1][l] + d[2][l] * a[m2][l];
+            let s2 = a[n0][l] + a[n1][l] + a[n2][l];
+            aq[l] = (f1 * s1 - f2 * s2) * inv_r2[l];
         }
-        for q in 1..NC {
-            let [m0, m1, m2] = self.minus1[q];
-            let [n0, n1, n2] = self.minus2[q];
-            let (f1, f2) = self.factors[q];
-            for l in 0..LANES {
-                let s1 = d[0][l] * a[m0][l] + d[1][l] * a[m1][l] + d[2][l] * a[m2][l];
-                let s2 = a[n0][l] + a[n1][l] + a[n2][l];
-                a[q][l] = (f1 * s1 - f2 * s2) * inv_r2[l];
-            }
+        a[q] = aq;
+        // one lane loop per component (vectorises over the lanes)
+        let [w0, w1, w2] = far[q];
+        for l in 0..LANES {
+            ux[l] += aq[l] * w0;
         }
-        let mut u = [[0.0; LANES]; 3];
-        for q in 0..NM {
-            let [(i0, c0), (i1, c1), (i2, c2)] = self.plus1[q];
-            let m = &node.moments[q];
-            for l in 0..LANES {
-                let (g0, g1, g2) = (c0 * a[i0][l], c1 * a[i1][l], c2 * a[i2][l]);
-                u[0][l] += g1 * m[2] - g2 * m[1];
-                u[1][l] += g2 * m[0] - g0 * m[2];
-                u[2][l] += g0 * m[1] - g1 * m[0];
-            }
+        for l in 0..LANES {
+            uy[l] += aq[l] * w1;
         }
-        u
-    }
-}
-
-/// s_i^e for e = 0..=P + 1, i = x, y, z.
-fn powers(s: &Vec3) -> [[f64; 3]; P + 2] {
-    let mut pw = [[1.0; 3]; P + 2];
-    for e in 1..P + 2 {
-        for i in 0..3 {
-            pw[e][i] = pw[e - 1][i] * s[i];
+        for l in 0..LANES {
+            uz[l] += aq[l] * w2;
         }
     }
-    pw
+    [ux, uy, uz]
 }
 
-fn binomial(n: usize, k: usize) -> f64 {
-    (0..k).fold(1.0, |c, i| c * (n - i) as f64 / (i + 1) as f64)
+/// [`expansion`] with AVX-512 intrinsics, one target per lane (the same
+/// operations; the auto-vectorised portable code shuffles the three velocity
+/// components between lanes).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn expansion_avx512(
+    center: &Vec3,
+    far: &[[f64; 3]; NC],
+    px: &[f64; LANES],
+    py: &[f64; LANES],
+    pz: &[f64; LANES],
+) -> [[f64; LANES]; 3] {
+    use std::arch::x86_64::*;
+    // SAFETY: each array holds LANES = 8 f64, exactly one unaligned 512-bit load.
+    let (dx, dy, dz) = unsafe {
+        (
+            _mm512_sub_pd(_mm512_loadu_pd(px.as_ptr()), _mm512_set1_pd(center.x)),
+            _mm512_sub_pd(_mm512_loadu_pd(py.as_ptr()), _mm512_set1_pd(center.y)),
+            _mm512_sub_pd(_mm512_loadu_pd(pz.as_ptr()), _mm512_set1_pd(center.z)),
+        )
+    };
+    let r2 = _mm512_add_pd(
+        _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+        _mm512_mul_pd(dz, dz),
+    );
+    let inv_r2 = _mm512_div_pd(_mm512_set1_pd(1.0), r2);
+    // a[NC] stays zero: the slot of the indices k - e_i with k_i = 0
+    let mut a = [_mm512_setzero_pd(); NC + 1];
+    a[0] = _mm512_div_pd(_mm512_set1_pd(1.0), _mm512_sqrt_pd(r2));
+    let (mut ux, mut uy, mut uz) = (
+        _mm512_setzero_pd(),
+        _mm512_setzero_pd(),
+        _mm512_setzero_pd(),
+    );
+    for q in 1..NC {
+        let [m0, m1, m2] = MINUS1[q];
+        let [n0, n1, n2] = MINUS2[q];
+        let (f1, f2) = FACTORS[q];
+        let s1 = _mm512_fmadd_pd(
+            dz,
+            a[m2],
+            _mm512_fmadd_pd(dy, a[m1], _mm512_mul_pd(dx, a[m0])),
+        );
+        let s2 = _mm512_add_pd(_mm512_add_pd(a[n0], a[n1]), a[n2]);
+        let aq = _mm512_mul_pd(
+            _mm512_fmsub_pd(
+                _mm512_set1_pd(f1),
+                s1,
+                _mm512_mul_pd(_mm512_set1_pd(f2), s2),
+            ),
+            inv_r2,
+        );
+        a[q] = aq;
+        let [w0, w1, w2] = far[q];
+        ux = _mm512_fmadd_pd(aq, _mm512_set1_pd(w0), ux);
+        uy = _mm512_fmadd_pd(aq, _mm512_set1_pd(w1), uy);
+        uz = _mm512_fmadd_pd(aq, _mm512_set1_pd(w2), uz);
+    }
+    let mut u = [[0.0; LANES]; 3];
+    // SAFETY: each row of `u` holds LANES = 8 f64, exactly one 512-bit store.
+    unsafe {
+        _mm512_storeu_pd(u[0].as_mut_ptr(), ux);
+        _mm512_storeu_pd(u[1].as_mut_ptr(), uy);
+        _mm512_storeu_pd(u[2].as_mut_ptr(), uz);
+    }
+    u
 }
 
 #[cfg(test)]
@@ -458,6 +652,27 @@ mod tests {
         assert!(e1 < e2 / 16.0 && e2 < e3 / 4.0, "{e1:e} {e2:e} {e3:e}");
         // ... and is small at the opening angle the simulation uses
         assert!(e1 < 1e-6 * scale, "theta 0.1: {e1:e}");
+    }
+
+    /// The vectorised paths (AVX-512 intrinsics, AVX2 and portable builds)
+    /// give the same velocities up to rounding.
+    #[test]
+    fn treecode_paths_agree() {
+        let field = sheet(30, 20);
+        let points: Vec<Vec3> = (0..101)
+            .map(|i| Vec3::new(-0.2 + 0.04 * i as f64, 0.9 - 0.02 * i as f64, 0.1))
+            .collect();
+        let tree = Tree::new(field, 0.3);
+        let mut reference = vec![Vec3::zeros(); points.len()];
+        tree.induced_on(Isa::Generic, &points, &mut reference);
+        let scale = reference.iter().map(|v| v.norm()).fold(0.0, f64::max);
+        for isa in Isa::available() {
+            let mut v = vec![Vec3::zeros(); points.len()];
+            tree.induced_on(isa, &points, &mut v);
+            for (a, b) in v.iter().zip(&reference) {
+                assert!((a - b).norm() < 1e-13 * scale, "{isa:?}: {a} vs {b}");
+            }
+        }
     }
 
     #[test]
