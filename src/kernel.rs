@@ -584,74 +584,203 @@ impl Field {
         core: &[f64],
         range: std::ops::Range<usize>,
     ) -> [[f64; LANES]; 3] {
+        let p = Targets512::new(px, py, pz);
+        let mut u = Sum512::new();
+        for j in range {
+            let (a, b) = (self.a(j), self.b(j));
+            let c = if NO_CORE { 0.0 } else { core[j] };
+            // SAFETY: this function runs only where the processor has AVX-512F.
+            unsafe { u.add::<NO_CORE>(&p.rel(&a), &p.rel(&b), self, j, c) };
+        }
+        u.finish()
+    }
+
+    /// [`Field::lanes`] without core for segments `range` whose end points are
+    /// `verts[ends[j - range.start]]` (bitwise equal to the stored ones): on the
+    /// AVX-512 path each vertex's distance and 1/|r| are evaluated once per
+    /// target group (a wake lattice has about half as many vertices as
+    /// segments), bitwise the same result as [`Field::lanes`]; other paths
+    /// evaluate per segment. `scratch` is reused between calls.
+    pub(crate) fn lanes_shared(
+        &self,
+        isa: Isa,
+        p: (&[f64; LANES], &[f64; LANES], &[f64; LANES]),
+        range: std::ops::Range<usize>,
+        verts: &[Vec3],
+        ends: &[[u16; 2]],
+        scratch: &mut Scratch,
+    ) -> [[f64; LANES]; 3] {
+        assert!(range.end <= self.len() && ends.len() == range.len());
+        #[cfg(target_arch = "x86_64")]
+        if isa == Isa::Avx512 {
+            assert!(std::arch::is_x86_feature_detected!("avx512f"));
+            // SAFETY: the processor supports AVX-512F (asserted just above).
+            return unsafe { self.lanes_shared_avx512(p, range, verts, ends, scratch) };
+        }
+        let _ = (verts, scratch);
+        self.lanes_on(isa, p.0, p.1, p.2, None, range)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn lanes_shared_avx512(
+        &self,
+        (px, py, pz): (&[f64; LANES], &[f64; LANES], &[f64; LANES]),
+        range: std::ops::Range<usize>,
+        verts: &[Vec3],
+        ends: &[[u16; 2]],
+        scratch: &mut Scratch,
+    ) -> [[f64; LANES]; 3] {
+        let p = Targets512::new(px, py, pz);
+        let rel = &mut scratch.rel;
+        if rel.len() < verts.len() {
+            rel.resize(verts.len(), p.rel(&Vec3::zeros()));
+        }
+        for (r, v) in rel.iter_mut().zip(verts) {
+            *r = p.rel(v);
+        }
+        let mut u = Sum512::new();
+        for (j, [a, b]) in range.zip(ends) {
+            // SAFETY: this function runs only where the processor has AVX-512F.
+            unsafe { u.add::<true>(&rel[*a as usize], &rel[*b as usize], self, j, 0.0) };
+        }
+        u.finish()
+    }
+}
+
+/// Per-thread scratch space of [`Field::lanes_shared`].
+#[derive(Debug, Default)]
+pub(crate) struct Scratch {
+    #[cfg(target_arch = "x86_64")]
+    rel: Vec<Rel512>,
+}
+
+/// `LANES` target points in AVX-512 registers.
+#[cfg(target_arch = "x86_64")]
+struct Targets512 {
+    x: std::arch::x86_64::__m512d,
+    y: std::arch::x86_64::__m512d,
+    z: std::arch::x86_64::__m512d,
+}
+
+/// A vertex v seen from the targets: r = p - v, |r|^2 and 1/|r| per lane.
+#[cfg(target_arch = "x86_64")]
+#[derive(Debug, Clone, Copy)]
+struct Rel512 {
+    x: std::arch::x86_64::__m512d,
+    y: std::arch::x86_64::__m512d,
+    z: std::arch::x86_64::__m512d,
+    q: std::arch::x86_64::__m512d,
+    inv: std::arch::x86_64::__m512d,
+}
+
+#[cfg(target_arch = "x86_64")]
+impl Targets512 {
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    fn new(px: &[f64; LANES], py: &[f64; LANES], pz: &[f64; LANES]) -> Targets512 {
         use std::arch::x86_64::*;
         // SAFETY: each array holds LANES = 8 f64, exactly one unaligned 512-bit load.
-        let (px, py, pz) = unsafe {
-            (
-                _mm512_loadu_pd(px.as_ptr()),
-                _mm512_loadu_pd(py.as_ptr()),
-                _mm512_loadu_pd(pz.as_ptr()),
-            )
-        };
+        unsafe {
+            Targets512 {
+                x: _mm512_loadu_pd(px.as_ptr()),
+                y: _mm512_loadu_pd(py.as_ptr()),
+                z: _mm512_loadu_pd(pz.as_ptr()),
+            }
+        }
+    }
+
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    fn rel(&self, v: &Vec3) -> Rel512 {
+        use std::arch::x86_64::*;
+        let x = _mm512_sub_pd(self.x, _mm512_set1_pd(v.x));
+        let y = _mm512_sub_pd(self.y, _mm512_set1_pd(v.y));
+        let z = _mm512_sub_pd(self.z, _mm512_set1_pd(v.z));
+        let q = _mm512_fmadd_pd(z, z, _mm512_fmadd_pd(y, y, _mm512_mul_pd(x, x)));
+        Rel512 {
+            x,
+            y,
+            z,
+            q,
+            inv: rsqrt_nr(q),
+        }
+    }
+}
+
+/// The velocity sums of the AVX-512 path, one target per lane.
+#[cfg(target_arch = "x86_64")]
+struct Sum512([std::arch::x86_64::__m512d; 3]);
+
+#[cfg(target_arch = "x86_64")]
+impl Sum512 {
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    fn new() -> Sum512 {
+        use std::arch::x86_64::*;
+        Sum512([_mm512_setzero_pd(); 3])
+    }
+
+    /// Adds segment j of `f` (core length `core` = k eps len unless NO_CORE),
+    /// `r1`, `r2` its end points seen from the targets. Always inlined into the
+    /// AVX-512 loops (a call would pass the registers through memory).
+    ///
+    /// # Safety
+    /// The processor must support AVX-512F.
+    #[inline(always)]
+    unsafe fn add<const NO_CORE: bool>(
+        &mut self,
+        r1: &Rel512,
+        r2: &Rel512,
+        f: &Field,
+        j: usize,
+        core: f64,
+    ) {
+        use std::arch::x86_64::*;
+        let len = f.len[j];
+        if !(len > 0.0) {
+            return;
+        }
         const CUT2: f64 = CUTOFF * CUTOFF;
         let cut2 = _mm512_set1_pd(CUT2);
-        let (mut ux, mut uy, mut uz) = (
-            _mm512_setzero_pd(),
-            _mm512_setzero_pd(),
-            _mm512_setzero_pd(),
-        );
-        for j in range {
-            let len = self.len[j];
-            if !(len > 0.0) {
-                continue;
-            }
-            let (ax, ay, az) = (self.ax[j], self.ay[j], self.az[j]);
-            let (bx, by, bz) = (self.bx[j], self.by[j], self.bz[j]);
-            let (rx, ry, rz) = (
-                _mm512_set1_pd(bx - ax),
-                _mm512_set1_pd(by - ay),
-                _mm512_set1_pd(bz - az),
-            );
-            let x1 = _mm512_sub_pd(px, _mm512_set1_pd(ax));
-            let y1 = _mm512_sub_pd(py, _mm512_set1_pd(ay));
-            let z1 = _mm512_sub_pd(pz, _mm512_set1_pd(az));
-            let x2 = _mm512_sub_pd(px, _mm512_set1_pd(bx));
-            let y2 = _mm512_sub_pd(py, _mm512_set1_pd(by));
-            let z2 = _mm512_sub_pd(pz, _mm512_set1_pd(bz));
-            let cx = _mm512_sub_pd(_mm512_mul_pd(y1, z2), _mm512_mul_pd(z1, y2));
-            let cy = _mm512_sub_pd(_mm512_mul_pd(z1, x2), _mm512_mul_pd(x1, z2));
-            let cz = _mm512_sub_pd(_mm512_mul_pd(x1, y2), _mm512_mul_pd(y1, x2));
-            let c2 = _mm512_fmadd_pd(cz, cz, _mm512_fmadd_pd(cy, cy, _mm512_mul_pd(cx, cx)));
-            let q1 = _mm512_fmadd_pd(z1, z1, _mm512_fmadd_pd(y1, y1, _mm512_mul_pd(x1, x1)));
-            let q2 = _mm512_fmadd_pd(z2, z2, _mm512_fmadd_pd(y2, y2, _mm512_mul_pd(x2, x2)));
-            let valid = _mm512_cmp_pd_mask::<_CMP_GE_OQ>(q1, cut2)
-                & _mm512_cmp_pd_mask::<_CMP_GE_OQ>(q2, cut2)
-                & _mm512_cmp_pd_mask::<_CMP_GE_OQ>(c2, _mm512_set1_pd(CUT2 * (len * len)));
-            if valid == 0 {
-                continue;
-            }
-            let t1 = _mm512_fmadd_pd(rz, z1, _mm512_fmadd_pd(ry, y1, _mm512_mul_pd(rx, x1)));
-            let t2 = _mm512_fmadd_pd(rz, z2, _mm512_fmadd_pd(ry, y2, _mm512_mul_pd(rx, x2)));
-            let t = _mm512_fmsub_pd(t1, rsqrt_nr(q1), _mm512_mul_pd(t2, rsqrt_nr(q2)));
-            let d = if NO_CORE {
-                c2
-            } else {
-                let cn = _mm512_add_pd(_mm512_mul_pd(c2, rsqrt_nr(c2)), _mm512_set1_pd(core[j]));
-                _mm512_mul_pd(cn, cn)
-            };
-            let s = _mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(self.g[j]), t), rcp_nr(d));
-            // invalid lanes (cut-off; their estimates may be inf or NaN) add nothing
-            let s = _mm512_maskz_mov_pd(valid, s);
-            ux = _mm512_fmadd_pd(cx, s, ux);
-            uy = _mm512_fmadd_pd(cy, s, uy);
-            uz = _mm512_fmadd_pd(cz, s, uz);
-        }
+        let (x1, y1, z1) = (r1.x, r1.y, r1.z);
+        let (x2, y2, z2) = (r2.x, r2.y, r2.z);
+        let cx = _mm512_sub_pd(_mm512_mul_pd(y1, z2), _mm512_mul_pd(z1, y2));
+        let cy = _mm512_sub_pd(_mm512_mul_pd(z1, x2), _mm512_mul_pd(x1, z2));
+        let cz = _mm512_sub_pd(_mm512_mul_pd(x1, y2), _mm512_mul_pd(y1, x2));
+        let c2 = _mm512_fmadd_pd(cz, cz, _mm512_fmadd_pd(cy, cy, _mm512_mul_pd(cx, cx)));
+        let valid = _mm512_cmp_pd_mask::<_CMP_GE_OQ>(r1.q, cut2)
+            & _mm512_cmp_pd_mask::<_CMP_GE_OQ>(r2.q, cut2)
+            & _mm512_cmp_pd_mask::<_CMP_GE_OQ>(c2, _mm512_set1_pd(CUT2 * (len * len)));
+        let rx = _mm512_set1_pd(f.bx[j] - f.ax[j]);
+        let ry = _mm512_set1_pd(f.by[j] - f.ay[j]);
+        let rz = _mm512_set1_pd(f.bz[j] - f.az[j]);
+        let t1 = _mm512_fmadd_pd(rz, z1, _mm512_fmadd_pd(ry, y1, _mm512_mul_pd(rx, x1)));
+        let t2 = _mm512_fmadd_pd(rz, z2, _mm512_fmadd_pd(ry, y2, _mm512_mul_pd(rx, x2)));
+        let t = _mm512_fmsub_pd(t1, r1.inv, _mm512_mul_pd(t2, r2.inv));
+        let d = if NO_CORE {
+            c2
+        } else {
+            let cn = _mm512_add_pd(_mm512_mul_pd(c2, rsqrt_nr(c2)), _mm512_set1_pd(core));
+            _mm512_mul_pd(cn, cn)
+        };
+        let s = _mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(f.g[j]), t), rcp_nr(d));
+        // invalid lanes (cut-off; their estimates may be inf or NaN) add nothing
+        let s = _mm512_maskz_mov_pd(valid, s);
+        let u = &mut self.0;
+        u[0] = _mm512_fmadd_pd(cx, s, u[0]);
+        u[1] = _mm512_fmadd_pd(cy, s, u[1]);
+        u[2] = _mm512_fmadd_pd(cz, s, u[2]);
+    }
+
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    fn finish(&self) -> [[f64; LANES]; 3] {
+        use std::arch::x86_64::*;
         let mut acc = [[0.0; LANES]; 3];
-        // SAFETY: each row of `acc` holds LANES = 8 f64, exactly one 512-bit store.
-        unsafe {
-            _mm512_storeu_pd(acc[0].as_mut_ptr(), ux);
-            _mm512_storeu_pd(acc[1].as_mut_ptr(), uy);
-            _mm512_storeu_pd(acc[2].as_mut_ptr(), uz);
+        for (a, u) in acc.iter_mut().zip(&self.0) {
+            // SAFETY: each row of `acc` holds LANES = 8 f64, one 512-bit store.
+            unsafe { _mm512_storeu_pd(a.as_mut_ptr(), *u) };
         }
         acc
     }

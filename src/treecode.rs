@@ -25,14 +25,14 @@
 //! vertices and load points are neighbours), each target's sum in a fixed order, so
 //! results do not depend on the thread count.
 
-use crate::kernel::{lanes_of, Field, Isa, LANES};
+use crate::kernel::{lanes_of, Field, Isa, Scratch, LANES};
 use crate::Vec3;
 use rayon::prelude::*;
 
 /// Expansion order of the moments (|k| <= P).
 const P: usize = 4;
 /// Segments per leaf.
-const LEAF: usize = 24;
+const LEAF: usize = 48;
 /// Number of moments (|k| <= P) and of Taylor coefficients (|k| <= P + 1).
 const NM: usize = (P + 1) * (P + 2) * (P + 3) / 6;
 const NC: usize = (P + 2) * (P + 3) * (P + 4) / 6;
@@ -95,6 +95,21 @@ const fn shifted(by: usize) -> [[usize; 3]; NC] {
 }
 const MINUS1: [[usize; 3]; NC] = shifted(1);
 const MINUS2: [[usize; 3]; NC] = shifted(2);
+
+/// The recurrence for coefficient q reads only coefficients below q (lower
+/// order) or the zero slot NC: [`expansion_avx512`] relies on it.
+const RECURRENCE_READS_BACK: () = {
+    let mut q = 1;
+    while q < NC {
+        let mut i = 0;
+        while i < 3 {
+            assert!(MINUS1[q][i] < q || MINUS1[q][i] == NC);
+            assert!(MINUS2[q][i] < q || MINUS2[q][i] == NC);
+            i += 1;
+        }
+        q += 1;
+    }
+};
 
 /// For moment q: index of k + e_i in the coefficients, i = x, y, z.
 const PLUS1: [[usize; 3]; NM] = {
@@ -220,6 +235,8 @@ struct Node {
     radius: f64,
     /// Children (index of the first; the second follows its subtree), None for a leaf.
     children: Option<(usize, usize)>,
+    /// A leaf's range in `Tree::verts`.
+    verts: std::ops::Range<usize>,
 }
 
 /// Segments sorted into a cluster tree with multipole moments.
@@ -230,6 +247,12 @@ pub struct Tree {
     theta: f64,
     /// Per node: the moments M^k (x, y, z components) for |k| <= P about its centre.
     moments: Vec<[[f64; 3]; NM]>,
+    /// The distinct end points of each leaf's segments (bitwise), leaf by leaf
+    /// (`Node::verts`), and per segment the indices of its end points there: the
+    /// direct sum evaluates each vertex once per target group
+    /// ([`Field::lanes_shared`]).
+    verts: Vec<Vec3>,
+    ends: Vec<[u16; 2]>,
     /// Per node: the far-field vectors V_c = sum over (k, i) with k + e_i = c of
     /// -(k_i + 1) e_i x M^k, so that u = sum_c a_c V_c (c = 0 has none).
     far: Vec<[[f64; 3]; NC]>,
@@ -246,6 +269,8 @@ impl Tree {
             nodes: Vec::new(),
             theta,
             moments: Vec::new(),
+            verts: Vec::new(),
+            ends: Vec::new(),
             far: Vec::new(),
         };
         if n > 0 {
@@ -254,8 +279,47 @@ impl Tree {
             tree.moments = vec![[[0.0; 3]; NM]; tree.nodes.len()];
             tree.far = vec![[[0.0; 3]; NC]; tree.nodes.len()];
             tree.finish(0);
+            tree.index_leaves();
         }
         tree
+    }
+
+    /// Fills `verts` and `ends`: per leaf, its segments' end points merged where
+    /// bitwise equal (a small open-addressing table; a leaf has at most 2 LEAF).
+    fn index_leaves(&mut self) {
+        const SLOTS: usize = 4 * LEAF;
+        let key = |p: &Vec3| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
+        self.ends = vec![[0; 2]; self.field.len()];
+        let mut table = [u16::MAX; SLOTS];
+        for node in &mut self.nodes {
+            if node.children.is_some() {
+                continue;
+            }
+            table.fill(u16::MAX);
+            let first = self.verts.len();
+            for j in node.start..node.end {
+                for (e, p) in [self.field.a(j), self.field.b(j)].iter().enumerate() {
+                    let k = key(p);
+                    let h = (k[0] ^ k[1].rotate_left(21) ^ k[2].rotate_left(42))
+                        .wrapping_mul(0x9e37_79b9_7f4a_7c15);
+                    let mut slot = (h >> 40) as usize % SLOTS;
+                    let local = loop {
+                        match table[slot] {
+                            u16::MAX => {
+                                let local = self.verts.len() - first;
+                                table[slot] = local as u16;
+                                self.verts.push(*p);
+                                break local as u16;
+                            }
+                            v if key(&self.verts[first + v as usize]) == k => break v,
+                            _ => slot = (slot + 1) % SLOTS,
+                        }
+                    };
+                    self.ends[j][e] = local;
+                }
+            }
+            node.verts = first..self.verts.len();
+        }
     }
 
     /// Builds the node of `order[..]` (segments start.. of the final order) and its
@@ -268,6 +332,7 @@ impl Tree {
             center: Vec3::zeros(),
             radius: 0.0,
             children: None,
+            verts: 0..0,
         });
         if order.len() > LEAF {
             let mut lo = Vec3::repeat(f64::INFINITY);
@@ -396,43 +461,43 @@ impl Tree {
     fn induced_on(&self, isa: Isa, points: &[Vec3], out: &mut [Vec3]) {
         out.par_chunks_mut(4 * LANES)
             .zip(points.par_chunks(4 * LANES))
-            .for_each_init(Vec::new, |stack, (o, p)| {
+            .for_each_init(Work::default, |work, (o, p)| {
                 for (o, p) in o.chunks_mut(LANES).zip(p.chunks(LANES)) {
-                    self.group(isa, p, o, stack);
+                    self.group(isa, p, o, work);
                 }
             });
     }
 
     /// [`Tree::group_body`] on the path `isa` (detected by the caller).
-    fn group(&self, isa: Isa, p: &[Vec3], out: &mut [Vec3], stack: &mut Vec<usize>) {
+    fn group(&self, isa: Isa, p: &[Vec3], out: &mut [Vec3], work: &mut Work) {
         match isa {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: `isa` comes from Isa::detect: the processor has AVX-512F.
-            Isa::Avx512 => unsafe { self.group_avx512(p, out, stack) },
+            Isa::Avx512 => unsafe { self.group_avx512(p, out, work) },
             #[cfg(target_arch = "x86_64")]
             // SAFETY: `isa` comes from Isa::detect: the processor has AVX2.
-            Isa::Avx2 => unsafe { self.group_avx2(p, out, stack) },
-            _ => self.group_body(Isa::Generic, p, out, stack),
+            Isa::Avx2 => unsafe { self.group_avx2(p, out, work) },
+            _ => self.group_body(Isa::Generic, p, out, work),
         }
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f")]
-    unsafe fn group_avx512(&self, p: &[Vec3], out: &mut [Vec3], stack: &mut Vec<usize>) {
-        self.group_body(Isa::Avx512, p, out, stack)
+    unsafe fn group_avx512(&self, p: &[Vec3], out: &mut [Vec3], work: &mut Work) {
+        self.group_body(Isa::Avx512, p, out, work)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn group_avx2(&self, p: &[Vec3], out: &mut [Vec3], stack: &mut Vec<usize>) {
-        self.group_body(Isa::Avx2, p, out, stack)
+    unsafe fn group_avx2(&self, p: &[Vec3], out: &mut [Vec3], work: &mut Work) {
+        self.group_body(Isa::Avx2, p, out, work)
     }
 
     /// Traversal for up to `LANES` targets together: a cluster far from the group's
     /// bounding ball goes by its expansion at each target, a near leaf by the
     /// vectorised direct sum.
     #[inline(always)]
-    fn group_body(&self, isa: Isa, p: &[Vec3], out: &mut [Vec3], stack: &mut Vec<usize>) {
+    fn group_body(&self, isa: Isa, p: &[Vec3], out: &mut [Vec3], work: &mut Work) {
         let (px, py, pz) = lanes_of(p);
         let mut lo = p[0];
         let mut hi = p[0];
@@ -443,6 +508,7 @@ impl Tree {
         let gc = (lo + hi) * 0.5;
         let gr = p.iter().map(|q| (q - gc).norm()).fold(0.0, f64::max);
         let mut acc = [[0.0; LANES]; 3];
+        let stack = &mut work.stack;
         stack.clear();
         stack.push(0);
         while let Some(id) = stack.pop() {
@@ -463,8 +529,14 @@ impl Tree {
                 stack.push(l);
                 continue;
             } else {
-                self.field
-                    .lanes_on(isa, &px, &py, &pz, None, node.start..node.end)
+                self.field.lanes_shared(
+                    isa,
+                    (&px, &py, &pz),
+                    node.start..node.end,
+                    &self.verts[node.verts.clone()],
+                    &self.ends[node.start..node.end],
+                    &mut work.scratch,
+                )
             };
             for i in 0..3 {
                 for l in 0..LANES {
@@ -476,6 +548,13 @@ impl Tree {
             *o = Vec3::new(acc[0][l], acc[1][l], acc[2][l]);
         }
     }
+}
+
+/// Per-thread work space of the traversal.
+#[derive(Debug, Default)]
+struct Work {
+    stack: Vec<usize>,
+    scratch: Scratch,
 }
 
 /// Far-field velocity u = sum_c a_c(d) V_c of a cluster with centre `center` and
@@ -541,6 +620,8 @@ unsafe fn expansion_avx512(
     pz: &[f64; LANES],
 ) -> [[f64; LANES]; 3] {
     use std::arch::x86_64::*;
+    #[allow(clippy::let_unit_value)]
+    let () = RECURRENCE_READS_BACK;
     // SAFETY: each array holds LANES = 8 f64, exactly one unaligned 512-bit load.
     let (dx, dy, dz) = unsafe {
         (
@@ -554,9 +635,14 @@ unsafe fn expansion_avx512(
         _mm512_mul_pd(dz, dz),
     );
     let inv_r2 = _mm512_div_pd(_mm512_set1_pd(1.0), r2);
-    // a[NC] stays zero: the slot of the indices k - e_i with k_i = 0
-    let mut a = [_mm512_setzero_pd(); NC + 1];
-    a[0] = _mm512_div_pd(_mm512_set1_pd(1.0), _mm512_sqrt_pd(r2));
+    // a[NC] is zero: the slot of the indices k - e_i with k_i = 0; the others are
+    // written in order before they are read (not zeroed: 3.6 kB per call)
+    let mut a = [std::mem::MaybeUninit::<__m512d>::uninit(); NC + 1];
+    a[NC].write(_mm512_setzero_pd());
+    a[0].write(_mm512_div_pd(_mm512_set1_pd(1.0), _mm512_sqrt_pd(r2)));
+    // SAFETY: MINUS1/MINUS2 of q point below q or to NC (checked at compile
+    // time, RECURRENCE_READS_BACK), all written by then.
+    let get = |a: &[std::mem::MaybeUninit<__m512d>], i: usize| unsafe { a[i].assume_init() };
     let (mut ux, mut uy, mut uz) = (
         _mm512_setzero_pd(),
         _mm512_setzero_pd(),
@@ -568,10 +654,10 @@ unsafe fn expansion_avx512(
         let (f1, f2) = FACTORS[q];
         let s1 = _mm512_fmadd_pd(
             dz,
-            a[m2],
-            _mm512_fmadd_pd(dy, a[m1], _mm512_mul_pd(dx, a[m0])),
+            get(&a, m2),
+            _mm512_fmadd_pd(dy, get(&a, m1), _mm512_mul_pd(dx, get(&a, m0))),
         );
-        let s2 = _mm512_add_pd(_mm512_add_pd(a[n0], a[n1]), a[n2]);
+        let s2 = _mm512_add_pd(_mm512_add_pd(get(&a, n0), get(&a, n1)), get(&a, n2));
         let aq = _mm512_mul_pd(
             _mm512_fmsub_pd(
                 _mm512_set1_pd(f1),
@@ -580,7 +666,7 @@ unsafe fn expansion_avx512(
             ),
             inv_r2,
         );
-        a[q] = aq;
+        a[q].write(aq);
         let [w0, w1, w2] = far[q];
         ux = _mm512_fmadd_pd(aq, _mm512_set1_pd(w0), ux);
         uy = _mm512_fmadd_pd(aq, _mm512_set1_pd(w1), uy);
@@ -671,6 +757,46 @@ mod tests {
             tree.induced_on(isa, &points, &mut v);
             for (a, b) in v.iter().zip(&reference) {
                 assert!((a - b).norm() < 1e-13 * scale, "{isa:?}: {a} vs {b}");
+            }
+        }
+    }
+
+    /// The leaves' vertex lists hold each end point once, and the direct sum over
+    /// a leaf through them is bitwise the per-segment sum, on every path.
+    #[test]
+    fn leaf_vertex_lists_give_the_per_segment_sum() {
+        let tree = Tree::new(sheet(20, 16), 0.3);
+        let points: Vec<Vec3> = (0..13)
+            .map(|i| Vec3::new(0.15 * i as f64, -0.6 + 0.1 * i as f64, 0.02))
+            .collect();
+        let mut scratch = Scratch::default();
+        for node in tree.nodes.iter().filter(|n| n.children.is_none()) {
+            let verts = &tree.verts[node.verts.clone()];
+            let key = |p: &Vec3| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
+            for (i, v) in verts.iter().enumerate() {
+                assert!(verts[..i].iter().all(|w| key(w) != key(v)));
+            }
+            let ends = &tree.ends[node.start..node.end];
+            for (j, [a, b]) in (node.start..node.end).zip(ends) {
+                assert_eq!(verts[*a as usize], tree.field.a(j));
+                assert_eq!(verts[*b as usize], tree.field.b(j));
+            }
+            assert!(verts.len() < 2 * (node.end - node.start));
+            for isa in Isa::available() {
+                for p in points.chunks(LANES) {
+                    let (px, py, pz) = lanes_of(p);
+                    let range = node.start..node.end;
+                    let shared = tree.field.lanes_shared(
+                        isa,
+                        (&px, &py, &pz),
+                        range.clone(),
+                        verts,
+                        ends,
+                        &mut scratch,
+                    );
+                    let direct = tree.field.lanes_on(isa, &px, &py, &pz, None, range);
+                    assert_eq!(shared, direct, "{isa:?}");
+                }
             }
         }
     }
