@@ -532,7 +532,7 @@ impl Field {
             let (bx, by, bz) = (self.bx[j], self.by[j], self.bz[j]);
             let (rx, ry, rz) = (bx - ax, by - ay, bz - az);
             let (g, len) = (self.g[j], self.len[j]);
-            if !(len > 0.0) {
+            if len.is_nan() || len <= 0.0 {
                 continue;
             }
             let cut_cross = CUT2 * (len * len);
@@ -738,7 +738,7 @@ impl Sum512 {
     ) {
         use std::arch::x86_64::*;
         let len = f.len[j];
-        if !(len > 0.0) {
+        if len.is_nan() || len <= 0.0 {
             return;
         }
         const CUT2: f64 = CUTOFF * CUTOFF;
