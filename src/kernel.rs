@@ -237,7 +237,8 @@ impl SegmentSet {
 /// Segments in structure-of-arrays form for the vectorised sum ([`Field::induced`]):
 /// end points, strength / (4 pi), length and core length `eps` per segment, in the
 /// order they were pushed. Zero-length and zero-strength segments are not stored
-/// (they induce nothing).
+/// (they induce nothing). Built from indexed [`Segments`], it keeps their shared
+/// vertices too ([`Field::lanes_shared`]).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Field {
     ax: Vec<f64>,
@@ -249,6 +250,9 @@ pub struct Field {
     g: Vec<f64>,
     len: Vec<f64>,
     eps: Vec<f64>,
+    /// The distinct end points and, per segment, the indices of its end points
+    /// among them (from [`Field::from_segments`]; None once segments are pushed).
+    shared: Option<(Vec<Vec3>, Vec<[u32; 2]>)>,
 }
 
 /// Target points evaluated together, one per SIMD lane (one AVX-512 register of
@@ -312,6 +316,7 @@ impl Field {
             g: v(),
             len: v(),
             eps: v(),
+            shared: None,
         }
     }
 
@@ -322,6 +327,7 @@ impl Field {
         if gamma == 0.0 || len == 0.0 {
             return;
         }
+        self.shared = None;
         self.ax.push(a.x);
         self.ay.push(a.y);
         self.az.push(a.z);
@@ -337,6 +343,7 @@ impl Field {
     /// the positions of [`Field::ring_sums`]; a zero-length segment induces nothing
     /// through the cut-off).
     pub fn push_unchecked(&mut self, a: &Vec3, b: &Vec3, gamma: f64, eps: f64) {
+        self.shared = None;
         self.ax.push(a.x);
         self.ay.push(a.y);
         self.az.push(a.z);
@@ -371,8 +378,16 @@ impl Field {
     pub fn from_segments(segments: &Segments, f: impl Fn(&Vec3) -> Vec3) -> Field {
         let v: Vec<Vec3> = segments.vertices.iter().map(f).collect();
         let mut out = Field::with_capacity(segments.len());
+        let mut ends = Vec::with_capacity(segments.len());
         for e in &segments.edges {
+            let n = out.len();
             out.push(&v[e.a], &v[e.b], e.gamma, e.eps);
+            if out.len() > n {
+                ends.push([e.a as u32, e.b as u32]);
+            }
+        }
+        if u32::try_from(v.len()).is_ok() {
+            out.shared = Some((v, ends));
         }
         out
     }
@@ -407,6 +422,7 @@ impl Field {
             g: p(&self.g),
             len: p(&self.len),
             eps: p(&self.eps),
+            shared: None,
         }
     }
 
@@ -428,13 +444,25 @@ impl Field {
             .zip(&self.eps)
             .map(|(l, e)| k * e * l)
             .collect();
+        let isa = Isa::detect();
+        let core = if k == 0.0 { None } else { Some(&core[..]) };
         out.par_chunks_mut(16 * LANES)
             .zip(points.par_chunks(16 * LANES))
-            .for_each(|(o, p)| {
+            .for_each_init(Scratch::default, |scratch, (o, p)| {
                 for (o, p) in o.chunks_mut(LANES).zip(p.chunks(LANES)) {
                     let (px, py, pz) = lanes_of(p);
-                    let core = if k == 0.0 { None } else { Some(&core[..]) };
-                    let v = self.lanes(&px, &py, &pz, core, 0..self.len());
+                    let v = match &self.shared {
+                        Some((verts, ends)) => self.lanes_shared(
+                            isa,
+                            (&px, &py, &pz),
+                            core,
+                            0..self.len(),
+                            verts,
+                            ends,
+                            scratch,
+                        ),
+                        None => self.lanes_on(isa, &px, &py, &pz, core, 0..self.len()),
+                    };
                     for (l, o) in o.iter_mut().enumerate() {
                         *o = Vec3::new(v[0][l], v[1][l], v[2][l]);
                     }
@@ -595,40 +623,49 @@ impl Field {
         u.finish()
     }
 
-    /// [`Field::lanes`] without core for segments `range` whose end points are
+    /// [`Field::lanes_on`] for segments `range` whose end points are
     /// `verts[ends[j - range.start]]` (bitwise equal to the stored ones): on the
     /// AVX-512 path each vertex's distance and 1/|r| are evaluated once per
-    /// target group (a wake lattice has about half as many vertices as
-    /// segments), bitwise the same result as [`Field::lanes`]; other paths
-    /// evaluate per segment. `scratch` is reused between calls.
+    /// target group (a lattice has about half as many vertices as segments),
+    /// bitwise the same result as [`Field::lanes_on`]; other paths evaluate per
+    /// segment. `scratch` is reused between calls.
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn lanes_shared(
         &self,
         isa: Isa,
         p: (&[f64; LANES], &[f64; LANES], &[f64; LANES]),
+        core: Option<&[f64]>,
         range: std::ops::Range<usize>,
         verts: &[Vec3],
-        ends: &[[u16; 2]],
+        ends: &[[u32; 2]],
         scratch: &mut Scratch,
     ) -> [[f64; LANES]; 3] {
         assert!(range.end <= self.len() && ends.len() == range.len());
+        assert!(core.is_none_or(|c| c.len() >= range.end));
         #[cfg(target_arch = "x86_64")]
         if isa == Isa::Avx512 {
             assert!(std::arch::is_x86_feature_detected!("avx512f"));
             // SAFETY: the processor supports AVX-512F (asserted just above).
-            return unsafe { self.lanes_shared_avx512(p, range, verts, ends, scratch) };
+            return unsafe {
+                match core {
+                    Some(c) => self.lanes_shared_avx512::<false>(p, c, range, verts, ends, scratch),
+                    None => self.lanes_shared_avx512::<true>(p, &[], range, verts, ends, scratch),
+                }
+            };
         }
         let _ = (verts, scratch);
-        self.lanes_on(isa, p.0, p.1, p.2, None, range)
+        self.lanes_on(isa, p.0, p.1, p.2, core, range)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f")]
-    unsafe fn lanes_shared_avx512(
+    unsafe fn lanes_shared_avx512<const NO_CORE: bool>(
         &self,
         (px, py, pz): (&[f64; LANES], &[f64; LANES], &[f64; LANES]),
+        core: &[f64],
         range: std::ops::Range<usize>,
         verts: &[Vec3],
-        ends: &[[u16; 2]],
+        ends: &[[u32; 2]],
         scratch: &mut Scratch,
     ) -> [[f64; LANES]; 3] {
         let p = Targets512::new(px, py, pz);
@@ -641,8 +678,9 @@ impl Field {
         }
         let mut u = Sum512::new();
         for (j, [a, b]) in range.zip(ends) {
+            let c = if NO_CORE { 0.0 } else { core[j] };
             // SAFETY: this function runs only where the processor has AVX-512F.
-            unsafe { u.add::<true>(&rel[*a as usize], &rel[*b as usize], self, j, 0.0) };
+            unsafe { u.add::<NO_CORE>(&rel[*a as usize], &rel[*b as usize], self, j, c) };
         }
         u.finish()
     }
@@ -944,6 +982,55 @@ mod tests {
             }
         }
         eprintln!("largest difference {worst:.2e} of the velocity scale");
+    }
+
+    /// A field built from indexed segments (shared vertices evaluated once per
+    /// target group) gives bitwise the per-segment sum, with and without core.
+    #[test]
+    fn shared_vertices_give_the_per_segment_sum() {
+        let mut set = SegmentSet::new();
+        let v = |i: usize, j: usize| {
+            Vec3::new(
+                0.3 * i as f64,
+                0.2 * j as f64 + 0.01 * (i * i) as f64,
+                0.02 * j as f64,
+            )
+        };
+        for i in 0..6 {
+            for j in 0..9 {
+                let g = 1.0 + 0.1 * (i + 2 * j) as f64;
+                set.add_ring(
+                    &[v(i, j), v(i, j + 1), v(i + 1, j + 1), v(i + 1, j)],
+                    g,
+                    0.05,
+                );
+            }
+        }
+        let segments = set.finish();
+        let shared = Field::from_segments(&segments, |p| *p);
+        assert!(shared.shared.as_ref().unwrap().0.len() < segments.len());
+        let mut plain = Field::default();
+        for e in &segments.edges {
+            plain.push(
+                &segments.vertices[e.a],
+                &segments.vertices[e.b],
+                e.gamma,
+                e.eps,
+            );
+        }
+        assert!(plain.shared.is_none() && plain.len() == shared.len());
+        let mut rnd = Random(7);
+        let points: Vec<Vec3> = (0..13)
+            .map(|_| Vec3::new(0.9, 0.9, 0.0) + rnd.vec())
+            .chain([v(2, 3), (v(2, 3) + v(2, 4)) * 0.5])
+            .collect();
+        for k in [0.0, 0.4] {
+            assert_eq!(shared.induced(&points, k), plain.induced(&points, k));
+            let direct = induced(&points, &segments, k);
+            for (a, b) in shared.induced(&points, k).iter().zip(&direct) {
+                assert!((a - b).norm() <= 1e-13 * (1.0 + b.norm()), "{a} vs {b}");
+            }
+        }
     }
 
     /// The sum over many segments (a tail of targets that does not fill the

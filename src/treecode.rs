@@ -252,7 +252,7 @@ pub struct Tree {
     /// direct sum evaluates each vertex once per target group
     /// ([`Field::lanes_shared`]).
     verts: Vec<Vec3>,
-    ends: Vec<[u16; 2]>,
+    ends: Vec<[u32; 2]>,
     /// Per node: the far-field vectors V_c = sum over (k, i) with k + e_i = c of
     /// -(k_i + 1) e_i x M^k, so that u = sum_c a_c V_c (c = 0 has none).
     far: Vec<[[f64; 3]; NC]>,
@@ -290,12 +290,12 @@ impl Tree {
         const SLOTS: usize = 4 * LEAF;
         let key = |p: &Vec3| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
         self.ends = vec![[0; 2]; self.field.len()];
-        let mut table = [u16::MAX; SLOTS];
+        let mut table = [u32::MAX; SLOTS];
         for node in &mut self.nodes {
             if node.children.is_some() {
                 continue;
             }
-            table.fill(u16::MAX);
+            table.fill(u32::MAX);
             let first = self.verts.len();
             for j in node.start..node.end {
                 for (e, p) in [self.field.a(j), self.field.b(j)].iter().enumerate() {
@@ -305,11 +305,11 @@ impl Tree {
                     let mut slot = (h >> 40) as usize % SLOTS;
                     let local = loop {
                         match table[slot] {
-                            u16::MAX => {
-                                let local = self.verts.len() - first;
-                                table[slot] = local as u16;
+                            u32::MAX => {
+                                let local = (self.verts.len() - first) as u32;
+                                table[slot] = local;
                                 self.verts.push(*p);
-                                break local as u16;
+                                break local;
                             }
                             v if key(&self.verts[first + v as usize]) == k => break v,
                             _ => slot = (slot + 1) % SLOTS,
@@ -532,6 +532,7 @@ impl Tree {
                 self.field.lanes_shared(
                     isa,
                     (&px, &py, &pz),
+                    None,
                     node.start..node.end,
                     &self.verts[node.verts.clone()],
                     &self.ends[node.start..node.end],
@@ -789,6 +790,7 @@ mod tests {
                     let shared = tree.field.lanes_shared(
                         isa,
                         (&px, &py, &pz),
+                        None,
                         range.clone(),
                         verts,
                         ends,
