@@ -458,14 +458,25 @@ impl Tree {
     }
 
     /// [`Tree::induced`] on the path `isa` (supported by the processor) into `out`.
+    ///
+    /// The targets are grouped in Morton (Z-curve) order of their positions, so a
+    /// group of `LANES` is a compact patch, not a strip along a row of the
+    /// caller's list: a smaller group ball opens fewer nodes. The order depends
+    /// only on the points (ties by index), not on the thread count.
     fn induced_on(&self, isa: Isa, points: &[Vec3], out: &mut [Vec3]) {
-        out.par_chunks_mut(4 * LANES)
-            .zip(points.par_chunks(4 * LANES))
+        let order = morton_order(points);
+        let sorted: Vec<Vec3> = order.iter().map(|&i| points[i]).collect();
+        let mut v = vec![Vec3::zeros(); points.len()];
+        v.par_chunks_mut(4 * LANES)
+            .zip(sorted.par_chunks(4 * LANES))
             .for_each_init(Work::default, |work, (o, p)| {
                 for (o, p) in o.chunks_mut(LANES).zip(p.chunks(LANES)) {
                     self.group(isa, p, o, work);
                 }
             });
+        for (&i, v) in order.iter().zip(&v) {
+            out[i] = *v;
+        }
     }
 
     /// [`Tree::group_body`] on the path `isa` (detected by the caller).
@@ -549,6 +560,43 @@ impl Tree {
             *o = Vec3::new(acc[0][l], acc[1][l], acc[2][l]);
         }
     }
+}
+
+/// Indices of `points` in Morton order of their positions quantised to 2^21
+/// cells per axis of their bounding box (ties, and non-finite points, by index).
+fn morton_order(points: &[Vec3]) -> Vec<usize> {
+    let mut lo = Vec3::repeat(f64::INFINITY);
+    let mut hi = Vec3::repeat(f64::NEG_INFINITY);
+    for p in points.iter().filter(|p| p.iter().all(|x| x.is_finite())) {
+        lo = lo.inf(p);
+        hi = hi.sup(p);
+    }
+    let span = (hi - lo).max().max(f64::MIN_POSITIVE);
+    let cells = (1u64 << 21) as f64 - 1.0;
+    // spreads the 21 low bits of x to every third bit
+    let spread = |x: u64| {
+        let mut x = x & 0x1f_ffff;
+        x = (x | x << 32) & 0x001f_0000_0000_ffff;
+        x = (x | x << 16) & 0x001f_0000_ff00_00ff;
+        x = (x | x << 8) & 0x100f_00f0_0f00_f00f;
+        x = (x | x << 4) & 0x10c3_0c30_c30c_30c3;
+        (x | x << 2) & 0x1249_2492_4924_9249
+    };
+    let mut keyed: Vec<(u64, usize)> = points
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let q = |x: f64, l: f64| ((x - l) / span * cells).clamp(0.0, cells) as u64;
+            let key = if p.iter().all(|x| x.is_finite()) {
+                spread(q(p.x, lo.x)) | spread(q(p.y, lo.y)) << 1 | spread(q(p.z, lo.z)) << 2
+            } else {
+                u64::MAX
+            };
+            (key, i)
+        })
+        .collect();
+    keyed.sort_unstable();
+    keyed.into_iter().map(|(_, i)| i).collect()
 }
 
 /// Per-thread work space of the traversal.
@@ -801,6 +849,36 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The Morton order is a permutation that puts non-finite points last and
+    /// makes groups of LANES compact: on a long sheet listed row by row (like
+    /// wake vertices) their balls are smaller than those of consecutive points.
+    #[test]
+    fn morton_groups_are_compact_patches() {
+        let mut points: Vec<Vec3> = (0..40)
+            .flat_map(|k| (0..25).map(move |s| Vec3::new(0.1 * k as f64, 0.16 * s as f64, 0.0)))
+            .collect();
+        points.push(Vec3::new(f64::NAN, 0.0, 0.0));
+        let order = morton_order(&points);
+        let mut seen = order.clone();
+        seen.sort_unstable();
+        assert_eq!(seen, (0..points.len()).collect::<Vec<_>>());
+        assert_eq!(*order.last().unwrap(), points.len() - 1);
+        let radius = |g: &[Vec3]| {
+            let c = g.iter().sum::<Vec3>() / g.len() as f64;
+            g.iter().map(|p| (p - c).norm()).fold(0.0, f64::max)
+        };
+        let finite = &points[..points.len() - 1];
+        let sorted: Vec<Vec3> = order[..finite.len()].iter().map(|&i| points[i]).collect();
+        let mean =
+            |p: &[Vec3]| p.chunks(LANES).map(radius).sum::<f64>() / p.chunks(LANES).count() as f64;
+        assert!(
+            mean(&sorted) < 0.6 * mean(finite),
+            "{} {}",
+            mean(&sorted),
+            mean(finite)
+        );
     }
 
     #[test]
