@@ -355,18 +355,25 @@ impl Tree {
     }
 
     /// Centres, radii and moments, leaves from the segments, parents by shifting
-    /// their children's moments (M2M); then the far-field vectors.
-    fn finish(&mut self, id: usize) {
+    /// their children's moments (M2M); then the far-field vectors. Returns the
+    /// node's bounding box (a parent's is the union of its children's).
+    fn finish(&mut self, id: usize) -> (Vec3, Vec3) {
         let (start, end) = (self.nodes[id].start, self.nodes[id].end);
-        if start == end {
-            return;
-        }
         let mut lo = Vec3::repeat(f64::INFINITY);
         let mut hi = Vec3::repeat(f64::NEG_INFINITY);
-        for j in start..end {
-            for p in [self.field.a(j), self.field.b(j)] {
-                lo = lo.inf(&p);
-                hi = hi.sup(&p);
+        if start == end {
+            return (lo, hi);
+        }
+        if let Some((l, r)) = self.nodes[id].children {
+            let (a, b) = self.finish(l);
+            let (c, d) = self.finish(r);
+            (lo, hi) = (a.inf(&c), b.sup(&d));
+        } else {
+            for j in start..end {
+                for p in [self.field.a(j), self.field.b(j)] {
+                    lo = lo.inf(&p);
+                    hi = hi.sup(&p);
+                }
             }
         }
         let center = (lo + hi) * 0.5;
@@ -390,23 +397,27 @@ impl Tree {
                 for j in start..end {
                     let (a, b) = (self.field.a(j), self.field.b(j));
                     let dl = (b - a) * self.field.g(j);
-                    let mut w = [0.0; NM];
-                    for (t, wt) in gauss {
-                        let mono = monomials(&(a + (b - a) * t - center));
-                        for q in 0..NM {
-                            w[q] += wt * mono[q];
+                    // the monomials of the three points side by side (independent
+                    // product chains)
+                    let s = gauss.map(|(t, _)| a + (b - a) * t - center);
+                    let mut mono = [[1.0; 3]; NM];
+                    for q in 1..NM {
+                        let (p, i) = PARENT[q];
+                        for g in 0..3 {
+                            mono[q][g] = mono[p][g] * s[g][i];
                         }
                     }
                     for q in 0..NM {
+                        let w = gauss[0].1 * mono[q][0]
+                            + gauss[1].1 * mono[q][1]
+                            + gauss[2].1 * mono[q][2];
                         for i in 0..3 {
-                            m[q][i] += w[q] * dl[i];
+                            m[q][i] += w * dl[i];
                         }
                     }
                 }
             }
             Some((l, r)) => {
-                self.finish(l);
-                self.finish(r);
                 for c in [l, r] {
                     let delta = monomials(&(self.nodes[c].center - center));
                     let mc = &self.moments[c];
@@ -441,6 +452,7 @@ impl Tree {
         node.radius = radius;
         self.moments[id] = m;
         self.far[id] = far;
+        (lo, hi)
     }
 
     pub fn is_empty(&self) -> bool {
