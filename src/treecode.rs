@@ -21,9 +21,12 @@
 //! low moments of a wake cluster nearly cancel). [`Tree::induced`] is checked against
 //! the direct sum in the tests.
 //!
-//! The traversal is per group of `LANES` consecutive targets (consecutive wake
-//! vertices and load points are neighbours), each target's sum in a fixed order, so
-//! results do not depend on the thread count.
+//! For the evaluation, u = sum_c a_c V_c with per-node vectors V_c collecting the
+//! moments (`Tree::far`), vectorised over the targets (an AVX-512 build with
+//! intrinsics where the processor has it). The traversal is per group of `LANES`
+//! targets, consecutive in Morton order of their positions (compact patches), each
+//! target's sum in a fixed order, so results do not depend on the thread count.
+//! Leaves are summed through their distinct end points ([`Field::lanes_shared`]).
 
 use crate::kernel::{lanes_of, Field, Isa, Scratch, LANES};
 use crate::Vec3;
