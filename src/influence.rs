@@ -18,6 +18,7 @@ use crate::Vec3;
 use nalgebra::{DMatrix, DVector, Dyn, LU};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
 
 /// The wing's vortex rings and collocation data, one entry per panel.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -149,21 +150,252 @@ impl Rings {
     }
 }
 
-/// Influence matrix a_ij = w_ij . n_i (Eq. 3.12): velocity of ring j with unit
-/// strength at collocation point i, without core (wing on wing, 3.3.6).
-/// Vectorised over the collocation points ([`kernel::Field::ring_sums`]); every
-/// entry is the four-segment sum of [`kernel::ring`] (same law and cut-off,
-/// rounding of the last bits aside).
-pub fn matrix(rings: &Rings) -> DMatrix<f64> {
-    let n = rings.len();
-    let mut field = kernel::Field::with_capacity(4 * n);
-    for c in &rings.corners {
+/// Velocity per unit strength of the rings `cols` at `points`, without core:
+/// `out[i][c]` = ring `cols[c]` at point i. Vectorised over the points
+/// ([`kernel::Field::ring_sums`]); every entry is the four-segment sum of
+/// [`kernel::ring`] (same law and cut-off, rounding of the last bits aside) and
+/// depends only on its point and its ring, so entries recomputed for a changed part
+/// of the geometry are bit-identical to those of a full rebuild.
+fn ring_block(rings: &Rings, cols: &[usize], points: &[Vec3]) -> Vec<Vec<Vec3>> {
+    let mut field = kernel::Field::with_capacity(4 * cols.len());
+    for &j in cols {
+        let c = &rings.corners[j];
         for e in 0..4 {
             field.push_unchecked(&c[e], &c[(e + 1) % 4], 1.0, 0.0);
         }
     }
-    let v = field.ring_sums(&rings.colloc);
-    DMatrix::from_fn(n, n, |i, j| v[i][j].dot(&rings.normal[i]))
+    field.ring_sums(points)
+}
+
+/// Influence matrix a_ij = w_ij . n_i (Eq. 3.12): velocity of ring j with unit
+/// strength at collocation point i, without core (wing on wing, 3.3.6).
+pub fn matrix(rings: &Rings) -> DMatrix<f64> {
+    let all: Vec<usize> = (0..rings.len()).collect();
+    let v = ring_block(rings, &all, &rings.colloc);
+    DMatrix::from_fn(rings.len(), rings.len(), |i, j| {
+        v[i][j].dot(&rings.normal[i])
+    })
+}
+
+fn same_bits(a: &Vec3, b: &Vec3) -> bool {
+    key(a) == key(b)
+}
+
+fn key(p: &Vec3) -> [u64; 3] {
+    [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]
+}
+
+/// Rings of `new` whose corners differ from those of `old` (the same lattice): the
+/// columns of every influence that change with the geometry.
+pub fn moved_rings(old: &Rings, new: &Rings) -> Vec<usize> {
+    (0..new.len())
+        .filter(|&j| {
+            old.corners[j]
+                .iter()
+                .zip(&new.corners[j])
+                .any(|(a, b)| !same_bits(a, b))
+        })
+        .collect()
+}
+
+/// Brings `m` = [`matrix`]`(old)` to [`matrix`]`(new)` (the same lattice in a new
+/// geometry, e.g. moved control surfaces) by recomputing only what changes: the
+/// columns of the rings that moved and the rows of the collocation points that
+/// moved or whose normal turned. The result is bit-identical to `matrix(new)`.
+pub fn update_matrix(m: &mut DMatrix<f64>, old: &Rings, new: &Rings) {
+    let moved = moved_rings(old, new);
+    let mut still = vec![true; new.len()];
+    for &j in &moved {
+        still[j] = false;
+    }
+    let still: Vec<usize> = (0..new.len()).filter(|&j| still[j]).collect();
+    let rows: Vec<usize> = (0..new.len())
+        .filter(|&i| {
+            !same_bits(&old.colloc[i], &new.colloc[i]) || !same_bits(&old.normal[i], &new.normal[i])
+        })
+        .collect();
+    let v = ring_block(new, &moved, &new.colloc);
+    for (i, v) in v.iter().enumerate() {
+        for (v, &j) in v.iter().zip(&moved) {
+            m[(i, j)] = v.dot(&new.normal[i]);
+        }
+    }
+    let points: Vec<Vec3> = rows.iter().map(|&i| new.colloc[i]).collect();
+    let v = ring_block(new, &still, &points);
+    for (v, &i) in v.iter().zip(&rows) {
+        for (v, &j) in v.iter().zip(&still) {
+            m[(i, j)] = v.dot(&new.normal[i]);
+        }
+    }
+}
+
+/// Velocity per unit strength of every ring of a reference geometry at a set of
+/// points (the load points of Eq. 3.15), so that the wing-induced velocity there is
+/// a matrix-vector product with the ring strengths instead of a Biot-Savart sum over
+/// the wing's segments at every step: it is linear in the strengths and the
+/// geometry is rigid between control moves. When control surfaces have moved since,
+/// [`PointInfluence::velocities`] takes the part of the rings that did not move from
+/// the matrix and sums the rest directly (cheaper than updating the matrix:
+/// measured in docs/performance.md). Bitwise-equal points (the shared side-segment
+/// midpoints of adjacent rings) share one row. Row of point k: its x, y and z
+/// velocity per unit strength of rings 0..n, contiguous.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PointInfluence {
+    /// The rings the coefficients are of.
+    rings: Rings,
+    /// The distinct points, in order of first appearance.
+    points: Vec<Vec3>,
+    /// Row of each requested point.
+    slot: Vec<usize>,
+    w: Vec<f64>,
+}
+
+impl PointInfluence {
+    /// Influence of `rings` at `points`.
+    pub fn new(rings: &Rings, points: &[Vec3]) -> PointInfluence {
+        let (unique, slot) = distinct(points);
+        let n = rings.len();
+        let all: Vec<usize> = (0..n).collect();
+        let v = ring_block(rings, &all, &unique);
+        let mut w = vec![0.0; 3 * n * unique.len()];
+        for (v, row) in v.iter().zip(w.chunks_exact_mut((3 * n).max(1))) {
+            for (j, v) in v.iter().enumerate() {
+                row[j] = v.x;
+                row[n + j] = v.y;
+                row[2 * n + j] = v.z;
+            }
+        }
+        PointInfluence {
+            rings: rings.clone(),
+            points: unique,
+            slot,
+            w,
+        }
+    }
+
+    /// Velocities at `points` (those the influence was built for, possibly moved
+    /// with the rings since) induced by `rings` (the reference rings, possibly with
+    /// moved control surfaces) with strengths `gamma`. Rings that did not move
+    /// ([`moved_rings`]) contribute through the coefficients at the points that did
+    /// not move; the moved rings there, and every ring at the moved points, by the
+    /// direct sum over their merged segments. Per point the terms come in a fixed
+    /// order (the dot products with four interleaved partial sums the compiler
+    /// vectorises, added in a fixed order), points are split over threads: the
+    /// result does not depend on the thread count.
+    pub fn velocities(&self, rings: &Rings, points: &[Vec3], gamma: &[f64]) -> Vec<Vec3> {
+        let n = self.rings.len();
+        if points.len() != self.slot.len() || rings.len() != n {
+            return segments_field(rings, 0..rings.len(), gamma).induced(points, 0.0);
+        }
+        let moved = moved_rings(&self.rings, rings);
+        let mut g = gamma.to_vec();
+        for &j in &moved {
+            g[j] = 0.0;
+        }
+        // rows whose point has not moved (bitwise), and the points that have
+        let mut kept = vec![false; self.points.len()];
+        let mut moved_points = Vec::new();
+        let mut direct_slot = vec![usize::MAX; points.len()];
+        let mut moved_index: HashMap<[u64; 3], usize> = HashMap::new();
+        for (k, p) in points.iter().enumerate() {
+            let row = self.slot[k];
+            if same_bits(p, &self.points[row]) {
+                kept[row] = true;
+            } else {
+                direct_slot[k] = *moved_index.entry(key(p)).or_insert_with(|| {
+                    moved_points.push(*p);
+                    moved_points.len() - 1
+                });
+            }
+        }
+        let dot = |row: &[f64]| {
+            let mut acc = [0.0; 4];
+            let (head, tail) = row.split_at(row.len() - row.len() % 4);
+            let (gh, gt) = g.split_at(head.len());
+            for (r, g) in head.chunks_exact(4).zip(gh.chunks_exact(4)) {
+                for l in 0..4 {
+                    acc[l] += r[l] * g[l];
+                }
+            }
+            let mut sum = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+            for (r, g) in tail.iter().zip(gt) {
+                sum += r * g;
+            }
+            sum
+        };
+        let mut v: Vec<Vec3> = self
+            .w
+            .par_chunks((3 * n).max(1))
+            .zip(&kept)
+            .map(|(row, &kept)| {
+                if kept {
+                    Vec3::new(dot(&row[..n]), dot(&row[n..2 * n]), dot(&row[2 * n..]))
+                } else {
+                    Vec3::zeros()
+                }
+            })
+            .collect();
+        if !moved.is_empty() {
+            let rows: Vec<usize> = (0..kept.len()).filter(|&k| kept[k]).collect();
+            let at: Vec<Vec3> = rows.iter().map(|&k| self.points[k]).collect();
+            let extra = segments_field(rings, moved.iter().copied(), gamma).induced(&at, 0.0);
+            for (k, e) in rows.iter().zip(&extra) {
+                v[*k] += e;
+            }
+        }
+        let direct = if moved_points.is_empty() {
+            Vec::new()
+        } else {
+            segments_field(rings, 0..n, gamma).induced(&moved_points, 0.0)
+        };
+        (0..points.len())
+            .map(|k| match direct_slot[k] {
+                usize::MAX => v[self.slot[k]],
+                d => direct[d],
+            })
+            .collect()
+    }
+
+    /// Number of distinct points (rows of three).
+    pub fn distinct_points(&self) -> usize {
+        self.points.len()
+    }
+
+    /// Memory of the coefficients [bytes].
+    pub fn bytes(&self) -> usize {
+        self.w.len() * std::mem::size_of::<f64>()
+    }
+}
+
+/// The rings `which` of `rings` with strengths `gamma`, their coincident edges
+/// merged ([`kernel::SegmentSet`]), for the vectorised sum.
+fn segments_field(
+    rings: &Rings,
+    which: impl Iterator<Item = usize>,
+    gamma: &[f64],
+) -> kernel::Field {
+    let mut set = kernel::SegmentSet::new();
+    for j in which {
+        set.add_ring(&rings.corners[j], gamma[j], rings.eps[j]);
+    }
+    kernel::Field::from_segments(&set.finish(), |p| *p)
+}
+
+/// The distinct points of `points` (bitwise) in order of first appearance, and the
+/// index among them of each point.
+fn distinct(points: &[Vec3]) -> (Vec<Vec3>, Vec<usize>) {
+    let mut index: HashMap<[u64; 3], usize> = HashMap::with_capacity(points.len());
+    let mut unique = Vec::with_capacity(points.len());
+    let slot = points
+        .iter()
+        .map(|p| {
+            *index.entry(key(p)).or_insert_with(|| {
+                unique.push(*p);
+                unique.len() - 1
+            })
+        })
+        .collect();
+    (unique, slot)
 }
 
 /// Adds to the column of each strip's trailing-edge panel the normal velocity its
@@ -215,4 +447,77 @@ pub fn solve(lu: &LU<f64, Dyn, Dyn>, rhs: &[f64]) -> Result<Vec<f64>> {
         return Err(Error::Solver("the ring strengths are not finite".into()));
     }
     Ok(g.as_slice().to_vec())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Aircraft;
+    use crate::loads::load_points;
+
+    fn transport() -> Lattice {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("aircraft/transport.toml");
+        Aircraft::from_file(&path).unwrap().lattice().unwrap()
+    }
+
+    fn rings_at(l: &Lattice, deflections: &[f64]) -> Rings {
+        let corners = (0..l.panels.len())
+            .map(|i| l.deflected_corners(i, deflections))
+            .collect();
+        Rings::new(l, corners, Vec3::new(0.1, 0.0, 0.0)).unwrap()
+    }
+
+    /// Every control deflected differently, from neutral and from a deflected state.
+    fn geometries(l: &Lattice) -> Vec<(Rings, Rings)> {
+        let n = l.controls.len();
+        let zero = vec![0.0; n];
+        let a: Vec<f64> = (0..n).map(|c| (3.0 + c as f64).to_radians()).collect();
+        let b: Vec<f64> = (0..n)
+            .map(|c| (-2.0 + 0.5 * c as f64).to_radians())
+            .collect();
+        vec![
+            (rings_at(l, &zero), rings_at(l, &a)),
+            (rings_at(l, &a), rings_at(l, &b)),
+        ]
+    }
+
+    #[test]
+    fn updated_matrix_is_the_rebuilt_one_bitwise() {
+        let l = transport();
+        for (old, new) in geometries(&l) {
+            let moved = moved_rings(&old, &new);
+            // the control panels and the panels just ahead of their hinges
+            let flaps = l.panels.iter().filter(|p| p.hinge.is_some()).count();
+            assert!(moved.len() > flaps && moved.len() < l.panels.len() / 2);
+            let mut m = matrix(&old);
+            update_matrix(&mut m, &old, &new);
+            assert!(m == matrix(&new));
+        }
+    }
+
+    /// The load-point influence of one geometry gives, after control moves, the
+    /// velocity of the direct sum over the moved geometry's merged segments.
+    #[test]
+    fn point_influence_with_moved_controls_equals_the_direct_sum() {
+        let l = transport();
+        for (old, new) in geometries(&l) {
+            let w = PointInfluence::new(&old, &load_points(&old));
+            assert!(w.distinct_points() < load_points(&old).len());
+            let gamma: Vec<f64> = (0..new.len())
+                .map(|j| 1.0 + (0.3 * j as f64).sin())
+                .collect();
+            for geometry in [&old, &new] {
+                let points = load_points(geometry);
+                let got = w.velocities(geometry, &points, &gamma);
+                let want = kernel::induced(&points, &geometry.segments(&gamma), 0.0);
+                let scale = want.iter().map(|v| v.amax()).fold(0.0, f64::max);
+                let err = got
+                    .iter()
+                    .zip(&want)
+                    .map(|(a, b)| (a - b).amax())
+                    .fold(0.0, f64::max);
+                assert!(err <= 1e-12 * scale, "{err:e} of {scale:e}");
+            }
+        }
+    }
 }

@@ -15,6 +15,7 @@ pub mod error;
 pub mod geometry;
 pub mod lattice;
 
+pub mod gmres;
 pub mod influence;
 pub mod kernel;
 pub mod kinematics;

@@ -12,7 +12,8 @@
 //! ```
 
 use crate::error::{Error, Result};
-use crate::influence::{self, Rings};
+use crate::gmres;
+use crate::influence::{self, PointInfluence, Rings};
 use crate::kernel::{self, Field, Segments, Sources};
 use crate::kinematics::{self, body_to_earth, Deformation, FlightCondition, Placement};
 use crate::lattice::Lattice;
@@ -21,7 +22,7 @@ use crate::steady;
 use crate::treecode::Tree;
 use crate::wake::Wake;
 use crate::Vec3;
-use nalgebra::{Dyn, Matrix3, LU};
+use nalgebra::{DMatrix, DVector, Dyn, Matrix3, LU};
 use serde::{Deserialize, Serialize};
 use std::time::{Duration, Instant};
 
@@ -219,10 +220,14 @@ pub fn check_finite(loads: &Loads) -> Result<()> {
 /// 5. loads with the dSigma/dt term (Eq. 3.17, 3.18).
 ///
 /// The trailing-edge ring reaches K V dt behind the trailing edge along +x (Eq.
-/// 3.7) with V and dt frozen at the first step, so the wing lattice stays rigid and
-/// its LU factorisation is reused; it is refactored only when the control
-/// deflections or the deformation change the geometry. The factorisation is not
-/// serialised (it is rebuilt, bit-identically, on the next step).
+/// 3.7) with V and dt frozen at the first step, so the wing lattice stays rigid:
+/// the influence matrix, its LU factorisation and the wing's influence at the load
+/// points are built once ([`Cache`]). When the control surfaces move, only the
+/// matrix columns of the rings that moved and the rows of the points that moved are
+/// recomputed, and the system is solved by GMRES preconditioned with the LU of the
+/// last factored geometry (refactored when the iteration stalls); a deformation
+/// changes every panel and rebuilds everything. The caches are not serialised:
+/// they are a function of the state and rebuilt, bit-identically, on the next step.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Simulation {
     lattice: Lattice,
@@ -238,8 +243,12 @@ pub struct Simulation {
     /// Rings of the current geometry and what they were built with.
     rings: Option<Rings>,
     ring_deflections: Vec<f64>,
+    /// Geometry of the LU factorisation in [`Cache`]: the undeformed rings for these
+    /// deflections (with `te_offset`), or, when None, the current rings.
+    #[serde(default)]
+    lu_deflections: Option<Vec<f64>>,
     #[serde(skip)]
-    lu: Option<LU<f64, Dyn, Dyn>>,
+    cache: Option<Cache>,
     gamma: Vec<f64>,
     sigma: Vec<f64>,
     /// Deflections of the last solve (for d delta/dt).
@@ -252,6 +261,38 @@ pub struct Simulation {
     #[serde(skip)]
     evaluation: Evaluation,
 }
+
+/// What the solver keeps between steps (not part of the state: a function of it,
+/// rebuilt bit-identically after a deserialisation or a failed step).
+#[derive(Debug, Clone)]
+struct Cache {
+    /// The rings the matrix is of (compared with the current rings to find what
+    /// moved).
+    rings: Rings,
+    /// Influence matrix of `rings` (Eq. 3.12).
+    matrix: DMatrix<f64>,
+    /// LU factorisation of the influence matrix of the reference geometry, the one
+    /// `Simulation::lu_deflections` names.
+    lu: LU<f64, Dyn, Dyn>,
+    /// Wing-induced velocity per unit ring strength at the load points of the
+    /// reference geometry: fast evaluation, undeformed reference; built on demand.
+    loads: Option<PointInfluence>,
+}
+
+/// Relative residual to which GMRES solves the influence system after a control
+/// move (Eq. 3.13; the direct LU solve reaches about 1e-15).
+const GMRES_TOLERANCE: f64 = 1e-13;
+
+/// Iterations after which GMRES gives up and the matrix of the current geometry is
+/// factored instead.
+const GMRES_MAX_ITERATIONS: usize = 20;
+
+/// A solve that took more GMRES iterations than this (each a matrix-vector product
+/// and an LU solve) refactors the matrix of the current geometry for the next
+/// steps: the preconditioner has become too far from the geometry. Measured on the
+/// transport: 2 iterations for a 1e-7 rad move of every control, 4-5 while they
+/// oscillate by 2 deg, 9 after an aileron jump of 20 deg.
+const GMRES_REFACTOR_ITERATIONS: usize = 8;
 
 /// How induced velocities are summed: `Fast` (the default) or `Direct`, the
 /// straightforward sum over every segment kept as the reference the fast path is
@@ -268,15 +309,18 @@ pub enum Evaluation {
 /// breakdown; not part of the state).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct StepTimings {
-    /// Rings, influence matrix and its factorisation.
+    /// Rings, influence matrix, the wing's influence at the load points (both built
+    /// once, updated where control surfaces move) and the LU factorisation.
     pub influence: Duration,
-    /// Right-hand side (without the wake inwash) and the triangular solves.
+    /// Right-hand side (without the wake inwash), the triangular solves or, after a
+    /// control move, the GMRES iterations (with a refactorisation if they stall).
     pub solve: Duration,
     /// Velocity the wake induces at the collocation and load points.
     pub wake_inwash: Duration,
     /// Wake vertex velocities, convection and shedding.
     pub wake_convection: Duration,
-    /// Wing-induced velocity at the load points and the load sums.
+    /// Wing-induced velocity at the load points (a matrix-vector product in the
+    /// fast evaluation) and the load sums.
     pub loads: Duration,
     /// Number of steps timed.
     pub steps: usize,
@@ -368,7 +412,8 @@ impl Simulation {
             te_offset: None,
             rings: Some(probe),
             ring_deflections: vec![0.0; n],
-            lu: None,
+            lu_deflections: None,
+            cache: None,
             gamma: Vec::new(),
             sigma: Vec::new(),
             deflections: vec![0.0; n],
@@ -422,7 +467,7 @@ impl Simulation {
         self.te_offset = None;
         self.wake.lay(Vec::new(), &[]);
         self.deflections = self.inputs.deflections.clone();
-        self.build_rings()?;
+        self.build_rings(true)?;
         if self.settings.steady_start && self.deformation.is_none() {
             let s = steady::solve(&self.lattice, &self.inputs, self.settings.rho)?;
             self.gamma = s.gamma;
@@ -433,9 +478,10 @@ impl Simulation {
             // (the starting vortex); the circulatory loads at t = 0+ (see above).
             let zeros = vec![Vec3::zeros(); self.rings().len()];
             let rhs = self.rhs(&zeros, None);
-            self.gamma = influence::solve(self.lu.as_ref().expect("factored"), &rhs)?;
+            self.gamma = self.solve_gamma(&rhs)?;
             let points = loads::load_points(self.rings());
             let zeros = vec![Vec3::zeros(); points.len()];
+            self.ensure_load_influence()?;
             let p = self.panel_loads_with(&flight, &points, &zeros, None, None)?;
             self.loads = p.loads;
             self.delta_cp = p.delta_cp;
@@ -456,10 +502,10 @@ impl Simulation {
                 "the time step dt = {dt} must be finite and > 0"
             )));
         }
-        let lu = self.lu.take();
+        // the caches move to the new state; after an error they are rebuilt
+        let cache = self.cache.take();
         let mut next = self.clone();
-        self.lu = lu.clone();
-        next.lu = lu;
+        next.cache = cache;
         next.advance(dt)?;
         *self = next;
         Ok(self.loads.clone())
@@ -533,10 +579,17 @@ impl Simulation {
         }
         let (n, n_controls) = (self.lattice.panels.len(), self.lattice.controls.len());
         let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        let factored = self
+            .lu_deflections
+            .iter()
+            .map(|d| ("factored deflections", d));
         for (name, v) in [
             ("deflections", &self.deflections),
             ("ring deflections", &self.ring_deflections),
-        ] {
+        ]
+        .into_iter()
+        .chain(factored)
+        {
             if v.len() != n_controls || !finite(v) {
                 return bad(format!("{name} {v:?} for {n_controls} controls"));
             }
@@ -638,7 +691,7 @@ impl Simulation {
     fn advance(&mut self, dt: f64) -> Result<()> {
         let flight = FlightCondition::of(&self.inputs)?;
         let clock = Instant::now();
-        self.ensure_factored()?;
+        self.ensure_influence()?;
         let first = self.te_offset.is_none();
         let steady_start = self.settings.steady_start && self.deformation.is_none();
         if first {
@@ -678,8 +731,9 @@ impl Simulation {
             .collect();
         self.deflections = self.inputs.deflections.clone();
         if self.deformation.is_some() || self.ring_deflections != self.deflections {
-            self.build_rings()?;
+            self.build_rings(false)?;
         }
+        self.ensure_load_influence()?;
         self.timings.influence += clock.elapsed();
         // 3. shed
         let clock = Instant::now();
@@ -701,7 +755,7 @@ impl Simulation {
         self.timings.wake_inwash += clock.elapsed();
         let clock = Instant::now();
         let rhs = self.rhs(&vw_colloc, Some(&delta_dot));
-        self.gamma = influence::solve(self.lu.as_ref().expect("factored"), &rhs)?;
+        self.gamma = self.solve_gamma(&rhs)?;
         self.timings.solve += clock.elapsed();
         // 5. loads
         let clock = Instant::now();
@@ -729,7 +783,7 @@ impl Simulation {
             0.0,
             0.0,
         ));
-        self.build_rings()
+        self.build_rings(true)
     }
 
     /// Steady start, first step: a flat discrete wake of rows spaced by the motion
@@ -768,7 +822,7 @@ impl Simulation {
             })
             .unzip();
         let rings = self.rings();
-        let mut m = influence::matrix(rings);
+        let mut m = self.cache().matrix.clone();
         influence::add_wake_columns(&mut m, rings, &free, self.settings.k_wake);
         // the attached edges cancel the trailing-edge rings' back segments, which
         // the matrix holds without core (wake module doc)
@@ -789,8 +843,12 @@ impl Simulation {
     }
 
     /// Rebuilds the rings for the current deflections, deformation and trailing-edge
-    /// offset, and refactors the influence matrix.
-    fn build_rings(&mut self) -> Result<()> {
+    /// offset and brings the influences to them ([`Self::ensure_influence`]). The LU
+    /// factorisation is redone with `refactor` (a new trailing-edge offset), with a
+    /// deformation (every panel moves), in the direct evaluation (the reference:
+    /// full rebuild) and when the factored geometry was a deformed one; otherwise
+    /// it is kept as the preconditioner of [`Self::solve_gamma`].
+    fn build_rings(&mut self, refactor: bool) -> Result<()> {
         let corners: Vec<[Vec3; 4]> = (0..self.lattice.panels.len())
             .map(|i| {
                 let mut c = self.lattice.deflected_corners(i, &self.deflections);
@@ -802,23 +860,143 @@ impl Simulation {
                 c
             })
             .collect();
-        let rings = Rings::new(
+        self.rings = Some(Rings::new(
             &self.lattice,
             corners,
             self.te_offset.unwrap_or_else(Vec3::zeros),
-        )?;
-        self.lu = Some(influence::factor(influence::matrix(&rings))?);
-        self.rings = Some(rings);
+        )?);
         self.ring_deflections = self.deflections.clone();
+        let deformed = self.deformation.is_some();
+        if refactor
+            || deformed
+            || self.evaluation == Evaluation::Direct
+            || self.lu_deflections.is_none()
+        {
+            self.lu_deflections = (!deformed).then(|| self.ring_deflections.clone());
+            self.cache = None;
+        }
+        self.ensure_influence()
+    }
+
+    /// The undeformed rings for `deflections` (with the current trailing-edge
+    /// offset), as [`Self::build_rings`] builds them.
+    fn rings_for(&self, deflections: &[f64]) -> Result<Rings> {
+        let corners = (0..self.lattice.panels.len())
+            .map(|i| self.lattice.deflected_corners(i, deflections))
+            .collect();
+        Rings::new(
+            &self.lattice,
+            corners,
+            self.te_offset.unwrap_or_else(Vec3::zeros),
+        )
+    }
+
+    /// Brings the [`Cache`] to the current rings: built from scratch when there is
+    /// none (a new geometry after [`Self::build_rings`], a deserialised state, a
+    /// failed step), else the matrix is updated where the rings moved
+    /// ([`influence::update_matrix`], bit-identical to a rebuild).
+    fn ensure_influence(&mut self) -> Result<()> {
+        let rings = self
+            .rings
+            .as_ref()
+            .expect("rings are built by new/initialize");
+        if let Some(c) = &mut self.cache {
+            if c.rings != *rings {
+                influence::update_matrix(&mut c.matrix, &c.rings, rings);
+                c.rings = rings.clone();
+            }
+            return Ok(());
+        }
+        let matrix = influence::matrix(rings);
+        let lu = match &self.lu_deflections {
+            Some(d) if *d != self.ring_deflections => {
+                influence::factor(influence::matrix(&self.rings_for(d)?))?
+            }
+            _ => influence::factor(matrix.clone())?,
+        };
+        self.cache = Some(Cache {
+            rings: rings.clone(),
+            matrix,
+            lu,
+            loads: None,
+        });
         Ok(())
     }
 
-    /// Rebuilds the factorisation after a deserialisation.
-    fn ensure_factored(&mut self) -> Result<()> {
-        if self.lu.is_none() {
-            self.lu = Some(influence::factor(influence::matrix(self.rings()))?);
+    /// Builds the wing's influence at the load points of the reference geometry if
+    /// the fast evaluation can use it (undeformed reference) and it is not there
+    /// (after [`Self::ensure_influence`]).
+    fn ensure_load_influence(&mut self) -> Result<()> {
+        let Some(d) = &self.lu_deflections else {
+            return Ok(());
+        };
+        if self.evaluation != Evaluation::Fast || self.cache().loads.is_some() {
+            return Ok(());
         }
+        let reference = if *d == self.ring_deflections {
+            self.rings().clone()
+        } else {
+            self.rings_for(d)?
+        };
+        let w = PointInfluence::new(&reference, &loads::load_points(&reference));
+        self.cache.as_mut().expect("built before").loads = Some(w);
         Ok(())
+    }
+
+    fn cache(&self) -> &Cache {
+        self.cache
+            .as_ref()
+            .expect("the influences are built by initialize and step")
+    }
+
+    /// Ring strengths for the right-hand side `rhs` (Eq. 3.13): a direct solve when
+    /// the LU is of the current geometry, else GMRES preconditioned by it; if that
+    /// does not converge within [`GMRES_MAX_ITERATIONS`] (or in the direct
+    /// evaluation, the reference), the current matrix is factored and solved
+    /// directly. The new factorisation is kept for the next steps, as it is after
+    /// more than [`GMRES_REFACTOR_ITERATIONS`].
+    fn solve_gamma(&mut self, rhs: &[f64]) -> Result<Vec<f64>> {
+        let current = self
+            .lu_deflections
+            .as_ref()
+            .is_none_or(|d| *d == self.ring_deflections);
+        let c = self.cache();
+        if current {
+            return influence::solve(&c.lu, rhs);
+        }
+        let solved = (self.evaluation == Evaluation::Fast).then(|| {
+            gmres::solve(
+                |x| {
+                    (&c.matrix * DVector::from_column_slice(x))
+                        .as_slice()
+                        .to_vec()
+                },
+                |r| {
+                    c.lu.solve(&DVector::from_column_slice(r))
+                        .map(|v| v.as_slice().to_vec())
+                },
+                rhs,
+                GMRES_TOLERANCE,
+                GMRES_MAX_ITERATIONS,
+                GMRES_MAX_ITERATIONS,
+            )
+        });
+        let lu = match solved {
+            Some(Some((gamma, iterations))) if iterations <= GMRES_REFACTOR_ITERATIONS => {
+                return Ok(gamma);
+            }
+            _ => influence::factor(c.matrix.clone())?,
+        };
+        let gamma = match solved {
+            Some(Some((gamma, _))) => gamma,
+            _ => influence::solve(&lu, rhs)?,
+        };
+        self.lu_deflections = Some(self.ring_deflections.clone());
+        let c = self.cache.as_mut().expect("built above");
+        c.lu = lu;
+        // of the old reference geometry; rebuilt for the new one at the next step
+        c.loads = None;
+        Ok(gamma)
     }
 
     /// Back corners of the trailing-edge rings, as a wake vertex row (earth frame).
@@ -920,7 +1098,10 @@ impl Simulation {
         delta_dot: Option<&[f64]>,
     ) -> Result<PanelLoads> {
         let rings = self.rings();
-        let wing = self.wing_sources(|p| *p).induced(points, 0.0);
+        let wing = match (&self.evaluation, &self.cache().loads) {
+            (Evaluation::Fast, Some(w)) => w.velocities(rings, points, &self.gamma),
+            _ => self.wing_sources(|p| *p).induced(points, 0.0),
+        };
         const ST: [(f64, f64); 3] = [(0.25, 0.5), (0.75, 1.0), (0.75, 0.0)];
         let velocity: Vec<Vec3> = points
             .iter()

@@ -92,3 +92,73 @@ fn fast_path_is_reproducible_across_threads_and_state_restore() {
         assert_eq!(a, c, "one thread, step {k}");
     }
 }
+
+/// Issue 5, case 3: when the control surfaces move, the fast path keeps the
+/// influence matrix and updates only the columns of the rings that moved and the
+/// rows of the collocation points that moved, solves by GMRES preconditioned with
+/// the LU of an earlier geometry, and takes the wing-induced velocity at the load
+/// points from a precomputed influence plus a direct sum over the moved part. The
+/// reference is the plain path: rings, matrix and LU rebuilt from scratch at every
+/// control move and direct sums everywhere. With a cored wake (k_wake > 0, no
+/// treecode: the wake sums of both paths differ by rounding only) the loads must
+/// agree within 1e-9 relative: for tiny deflection changes (1e-7 rad a step), for a
+/// jump of the aileron from 0 to 20 deg, and for every control moving every step,
+/// with sideslip, rates and a free wake.
+#[test]
+fn control_moves_give_the_loads_of_a_full_rebuild() {
+    let l = transport();
+    let n = l.controls.len();
+    let aileron = l
+        .controls
+        .iter()
+        .position(|c| c.name == "aileron")
+        .expect("transport has an aileron");
+    let settings = Settings {
+        max_wake_rows: 8,
+        k_wake: 0.05,
+        ..Settings::default()
+    };
+    let schedule = |k: usize| {
+        let mut i = inputs(0, n);
+        i.rates = [0.2, -0.05, 0.1];
+        i.deflections = vec![0.0; n];
+        match k {
+            // tiny moves of every control
+            0..=4 => i.deflections.iter_mut().for_each(|d| *d = 1e-7 * k as f64),
+            // aileron 0 -> 20 deg at once, then held
+            5..=7 => i.deflections[aileron] = 20f64.to_radians(),
+            // everything moving every step, 2-4 deg
+            _ => {
+                for (c, d) in i.deflections.iter_mut().enumerate() {
+                    *d = (2.0 + c as f64).to_radians() * (0.7 * k as f64 + c as f64).sin();
+                }
+            }
+        }
+        i
+    };
+    let steps = 14;
+    let mut sims: Vec<Simulation> = [Evaluation::Fast, Evaluation::Direct]
+        .iter()
+        .map(|&e| {
+            let mut s = Simulation::new(l.clone(), settings.clone()).unwrap();
+            s.set_evaluation(e);
+            s.set_inputs(&schedule(0)).unwrap();
+            s.initialize().unwrap();
+            s
+        })
+        .collect();
+    let mut worst: f64 = 0.0;
+    for k in 1..=steps {
+        let loads: Vec<Loads> = sims
+            .iter_mut()
+            .map(|s| {
+                s.set_inputs(&schedule(k)).unwrap();
+                s.step(0.01).unwrap()
+            })
+            .collect();
+        let d = relative(&loads[1], &loads[0]);
+        eprintln!("step {k}: loads differ by {d:.2e} relative");
+        worst = worst.max(d);
+    }
+    assert!(worst < 1e-9, "{worst:e}");
+}
