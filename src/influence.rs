@@ -496,7 +496,10 @@ mod tests {
     }
 
     /// The load-point influence of one geometry gives, after control moves, the
-    /// velocity of the direct sum over the moved geometry's merged segments.
+    /// velocity of the sum over the moved geometry's merged segments (the same
+    /// vectorised law, [`kernel::Field`]; the indexed direct sum `kernel::induced`
+    /// evaluates it in a different algebraic form and differs by up to 2e-11 of the
+    /// peak velocity at the transport's load points).
     #[test]
     fn point_influence_with_moved_controls_equals_the_direct_sum() {
         let l = transport();
@@ -509,7 +512,8 @@ mod tests {
             for geometry in [&old, &new] {
                 let points = load_points(geometry);
                 let got = w.velocities(geometry, &points, &gamma);
-                let want = kernel::induced(&points, &geometry.segments(&gamma), 0.0);
+                let want = kernel::Field::from_segments(&geometry.segments(&gamma), |p| *p)
+                    .induced(&points, 0.0);
                 let scale = want.iter().map(|v| v.amax()).fold(0.0, f64::max);
                 let err = got
                     .iter()
