@@ -8,22 +8,26 @@
 //! deterministic function of the inputs (bit-identical state continuations).
 
 /// Solves `a(x) = b` with the preconditioner `m_inv` (an approximation of the
-/// inverse of `a`), starting from x = 0, until the true residual |b - a x| is at
-/// most `tol |b|`. Krylov spaces of at most `restart` vectors, at most
+/// inverse of `a`), starting from `x0` (zero if None), until the true residual
+/// |b - a x| is at most `tol |b|`. Krylov spaces of at most `restart` vectors, at most
 /// `max_iterations` products with `a` in all. Returns the solution and the number of
 /// iterations, or None when it did not converge (or met a non-finite number).
 pub fn solve(
     a: impl Fn(&[f64]) -> Vec<f64>,
     m_inv: impl Fn(&[f64]) -> Option<Vec<f64>>,
     b: &[f64],
+    x0: Option<&[f64]>,
     tol: f64,
     restart: usize,
     max_iterations: usize,
 ) -> Option<(Vec<f64>, usize)> {
     let n = b.len();
     let target = tol * norm(b);
-    let mut x = vec![0.0; n];
-    let mut r = b.to_vec();
+    let mut x = x0.map_or_else(|| vec![0.0; n], <[f64]>::to_vec);
+    let mut r = match x0 {
+        Some(x0) => b.iter().zip(a(x0)).map(|(b, ax)| b - ax).collect(),
+        None => b.to_vec(),
+    };
     let mut iterations = 0;
     loop {
         let beta = norm(&r);
@@ -146,6 +150,7 @@ mod tests {
                     .map(|v| v.as_slice().to_vec())
             },
             &b,
+            None,
             1e-14,
             30,
             100,
@@ -163,6 +168,29 @@ mod tests {
         // preconditioned matrix = identity + a rank-6 change: at most 7 Krylov
         // vectors in exact arithmetic
         assert!(its <= 8, "{its} iterations");
+        // from a close start: the same solution, in no more iterations
+        let x0: Vec<f64> = exact.iter().map(|x| x * (1.0 + 1e-6)).collect();
+        let (y, warm) = solve(
+            |x| (&a1 * DVector::from_column_slice(x)).as_slice().to_vec(),
+            |r| {
+                lu0.solve(&DVector::from_column_slice(r))
+                    .map(|v| v.as_slice().to_vec())
+            },
+            &b,
+            Some(&x0),
+            1e-14,
+            30,
+            100,
+        )
+        .expect("converges");
+        assert!(
+            warm <= its,
+            "{warm} iterations from a close start, {its} from zero"
+        );
+        assert!(y
+            .iter()
+            .zip(exact.iter())
+            .all(|(a, b)| (a - b).abs() < 1e-12 * exact.amax()));
     }
 
     #[test]
@@ -173,6 +201,7 @@ mod tests {
             |x| (&a * DVector::from_column_slice(x)).as_slice().to_vec(),
             |r| Some(r.to_vec()),
             &b,
+            None,
             1e-15,
             3,
             5,

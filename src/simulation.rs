@@ -24,6 +24,7 @@ use crate::wake::Wake;
 use crate::Vec3;
 use nalgebra::{DMatrix, DVector, Dyn, Matrix3, LU};
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// Solver settings (FMU parameters).
@@ -263,7 +264,10 @@ pub struct Simulation {
 }
 
 /// What the solver keeps between steps (not part of the state: a function of it,
-/// rebuilt bit-identically after a deserialisation or a failed step).
+/// rebuilt bit-identically after a deserialisation or a failed step). The parts
+/// that are only ever replaced, not changed, are shared between clones of a
+/// simulation (an FMU state copy costs the matrix, 2 MB on the transport, not the
+/// 14 MB of the LU and the load-point influence).
 #[derive(Debug, Clone)]
 struct Cache {
     /// The rings the matrix is of (compared with the current rings to find what
@@ -273,10 +277,10 @@ struct Cache {
     matrix: DMatrix<f64>,
     /// LU factorisation of the influence matrix of the reference geometry, the one
     /// `Simulation::lu_deflections` names.
-    lu: LU<f64, Dyn, Dyn>,
+    lu: Arc<LU<f64, Dyn, Dyn>>,
     /// Wing-induced velocity per unit ring strength at the load points of the
     /// reference geometry: fast evaluation, undeformed reference; built on demand.
-    loads: Option<PointInfluence>,
+    loads: Option<Arc<PointInfluence>>,
 }
 
 /// Relative residual to which GMRES solves the influence system after a control
@@ -917,7 +921,7 @@ impl Simulation {
         self.cache = Some(Cache {
             rings: rings.clone(),
             matrix,
-            lu,
+            lu: Arc::new(lu),
             loads: None,
         });
         Ok(())
@@ -939,7 +943,7 @@ impl Simulation {
             self.rings_for(d)?
         };
         let w = PointInfluence::new(&reference, &loads::load_points(&reference));
-        self.cache.as_mut().expect("built before").loads = Some(w);
+        self.cache.as_mut().expect("built before").loads = Some(Arc::new(w));
         Ok(())
     }
 
@@ -976,6 +980,8 @@ impl Simulation {
                         .map(|v| v.as_slice().to_vec())
                 },
                 rhs,
+                // the last strengths: the geometry moved by one step's control motion
+                (self.gamma.len() == rhs.len()).then_some(&self.gamma[..]),
                 GMRES_TOLERANCE,
                 GMRES_MAX_ITERATIONS,
                 GMRES_MAX_ITERATIONS,
@@ -993,7 +999,7 @@ impl Simulation {
         };
         self.lu_deflections = Some(self.ring_deflections.clone());
         let c = self.cache.as_mut().expect("built above");
-        c.lu = lu;
+        c.lu = Arc::new(lu);
         // of the old reference geometry; rebuilt for the new one at the next step
         c.loads = None;
         Ok(gamma)
