@@ -294,9 +294,10 @@ const GMRES_MAX_ITERATIONS: usize = 20;
 /// A solve that took more GMRES iterations than this (each a matrix-vector product
 /// and an LU solve) refactors the matrix of the current geometry for the next
 /// steps: the preconditioner has become too far from the geometry. Measured on the
-/// transport: 2 iterations for a 1e-7 rad move of every control, 4-5 while they
-/// oscillate by 2 deg, 9 after an aileron jump of 20 deg.
-const GMRES_REFACTOR_ITERATIONS: usize = 8;
+/// transport (starting from the last strengths): 2 iterations for a 1e-7 rad move
+/// of every control, 4-5 while they oscillate by 2-4 deg about the factored
+/// geometry, 8 after an aileron jump of 20 deg and 7-8 while it is held there.
+const GMRES_REFACTOR_ITERATIONS: usize = 6;
 
 /// How induced velocities are summed: `Fast` (the default) or `Direct`, the
 /// straightforward sum over every segment kept as the reference the fast path is
