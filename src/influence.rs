@@ -114,9 +114,14 @@ impl Rings {
 
     /// The wing's ring edges as merged segments with the strengths `gamma`.
     pub fn segments(&self, gamma: &[f64]) -> Segments {
+        self.segments_of(0..self.len(), gamma)
+    }
+
+    /// The edges of the rings `which` as merged segments with the strengths `gamma`.
+    pub fn segments_of(&self, which: impl Iterator<Item = usize>, gamma: &[f64]) -> Segments {
         let mut set = kernel::SegmentSet::new();
-        for (j, c) in self.corners.iter().enumerate() {
-            set.add_ring(c, gamma[j], self.eps[j]);
+        for j in which {
+            set.add_ring(&self.corners[j], gamma[j], self.eps[j]);
         }
         set.finish()
     }
@@ -360,25 +365,16 @@ impl PointInfluence {
     pub fn distinct_points(&self) -> usize {
         self.points.len()
     }
-
-    /// Memory of the coefficients [bytes].
-    pub fn bytes(&self) -> usize {
-        self.w.len() * std::mem::size_of::<f64>()
-    }
 }
 
 /// The rings `which` of `rings` with strengths `gamma`, their coincident edges
-/// merged ([`kernel::SegmentSet`]), for the vectorised sum.
+/// merged ([`Rings::segments_of`]), for the vectorised sum.
 fn segments_field(
     rings: &Rings,
     which: impl Iterator<Item = usize>,
     gamma: &[f64],
 ) -> kernel::Field {
-    let mut set = kernel::SegmentSet::new();
-    for j in which {
-        set.add_ring(&rings.corners[j], gamma[j], rings.eps[j]);
-    }
-    kernel::Field::from_segments(&set.finish(), |p| *p)
+    kernel::Field::from_segments(&rings.segments_of(which, gamma), |p| *p)
 }
 
 /// The distinct points of `points` (bitwise) in order of first appearance, and the
