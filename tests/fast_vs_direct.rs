@@ -102,8 +102,10 @@ fn fast_path_is_reproducible_across_threads_and_state_restore() {
 /// control move and direct sums everywhere. With a cored wake (k_wake > 0, no
 /// treecode: the wake sums of both paths differ by rounding only) the loads must
 /// agree within 1e-9 relative: for tiny deflection changes (1e-7 rad a step), for a
-/// jump of the aileron from 0 to 20 deg, and for every control moving every step,
-/// with sideslip, rates and a free wake.
+/// jump of the aileron from 0 to 20 deg (which refactors the matrix), and for every
+/// control moving every step, with sideslip, rates and a free wake. A state
+/// restored right after the jump continues bit-identically (its caches are rebuilt
+/// for the factored geometry the state names).
 #[test]
 fn control_moves_give_the_loads_of_a_full_rebuild() {
     let l = transport();
@@ -148,6 +150,7 @@ fn control_moves_give_the_loads_of_a_full_rebuild() {
         })
         .collect();
     let mut worst: f64 = 0.0;
+    let mut restored: Option<Simulation> = None;
     for k in 1..=steps {
         let loads: Vec<Loads> = sims
             .iter_mut()
@@ -159,6 +162,14 @@ fn control_moves_give_the_loads_of_a_full_rebuild() {
         let d = relative(&loads[1], &loads[0]);
         eprintln!("step {k}: loads differ by {d:.2e} relative");
         worst = worst.max(d);
+        if let Some(r) = &mut restored {
+            r.set_inputs(&schedule(k)).unwrap();
+            assert_eq!(r.step(0.01).unwrap(), loads[0], "restored state, step {k}");
+        }
+        if k == 5 {
+            let json = serde_json::to_string(&sims[0]).unwrap();
+            restored = Some(serde_json::from_str(&json).unwrap());
+        }
     }
     assert!(worst < 1e-9, "{worst:e}");
 }
