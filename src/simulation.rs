@@ -452,7 +452,12 @@ impl Simulation {
         if let Some(d) = &deformation {
             check_deformation(&self.lattice, d)?;
         }
+        let cleared = self.deformation.is_some() && deformation.is_none();
         self.deformation = deformation;
+        if cleared && self.rings.is_some() {
+            // the rings still carry the displacements: back to the rigid geometry
+            self.build_rings(true)?;
+        }
         Ok(())
     }
     /// Solve at the current time for the current inputs (steady start or impulsive

@@ -348,3 +348,43 @@ fn a_blowing_up_free_wake_is_reported_with_the_core_size_as_remedy() {
     let loads = run(0.5).unwrap_or_else(|e| panic!("with a wake core: {e}"));
     assert!(loads.iter().all(all_finite), "{loads:?}");
 }
+
+/// Clearing a prescribed deformation brings the wing back to its rigid geometry at
+/// once: the rings equal those of a run that was never deformed, the state passes its
+/// own consistency check, and the next step solves on the rigid lattice.
+#[test]
+fn clearing_a_deformation_restores_the_rigid_geometry() {
+    let run = |deform: bool| {
+        let l = lattice("rect_ar4");
+        let n = l.panels.len();
+        let mut sim = Simulation::new(
+            l,
+            Settings {
+                max_wake_rows: 10,
+                ..Settings::default()
+            },
+        )
+        .unwrap();
+        sim.set_inputs(&level(30.0, 0)).unwrap();
+        sim.initialize().unwrap();
+        if deform {
+            let d = uvlm::kinematics::Deformation {
+                displacement: vec![[uvlm::Vec3::new(0.0, 0.0, 0.02); 4]; n],
+                velocity: vec![[uvlm::Vec3::zeros(); 4]; n],
+            };
+            sim.set_deformation(Some(d)).unwrap();
+            sim.step(0.01).unwrap();
+            sim.set_deformation(None).unwrap();
+        } else {
+            sim.step(0.01).unwrap();
+        }
+        sim
+    };
+    let (rigid, cleared) = (run(false), run(true));
+    assert_eq!(rigid.rings().corners, cleared.rings().corners);
+    cleared.check_restored().unwrap();
+    let mut cleared = cleared;
+    let loads = cleared.step(0.01).unwrap();
+    assert!(all_finite(&loads), "{loads:?}");
+    cleared.check_restored().unwrap();
+}
