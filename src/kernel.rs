@@ -795,7 +795,10 @@ impl Sum512 {
         let rz = _mm512_set1_pd(f.bz[j] - f.az[j]);
         let t1 = _mm512_fmadd_pd(rz, z1, _mm512_fmadd_pd(ry, y1, _mm512_mul_pd(rx, x1)));
         let t2 = _mm512_fmadd_pd(rz, z2, _mm512_fmadd_pd(ry, y2, _mm512_mul_pd(rx, x2)));
-        let t = _mm512_fmsub_pd(t1, r1.inv, _mm512_mul_pd(t2, r2.inv));
+        // two rounded products, not a fused one: reversing the segment (a <-> b)
+        // then negates t exactly, as in the portable code, so a shared edge of two
+        // rings cancels like the merged segment
+        let t = _mm512_sub_pd(_mm512_mul_pd(t1, r1.inv), _mm512_mul_pd(t2, r2.inv));
         let d = if NO_CORE {
             c2
         } else {
@@ -982,6 +985,33 @@ mod tests {
             }
         }
         eprintln!("largest difference {worst:.2e} of the velocity scale");
+    }
+
+    /// Reversing a segment negates its velocity exactly on every path (so the
+    /// two copies of a ring edge shared by neighbours cancel like the merged
+    /// edge), with and without core.
+    #[test]
+    fn reversed_segments_give_exactly_the_negated_velocity() {
+        for isa in Isa::available() {
+            for (a, b, gamma, eps, points) in cases() {
+                let (mut f, mut r) = (Field::default(), Field::default());
+                f.push_unchecked(&a, &b, gamma, eps);
+                r.push_unchecked(&b, &a, gamma, eps);
+                let core = [0.3 * eps * (b - a).norm()];
+                for core in [None, Some(&core[..])] {
+                    for p in points.chunks(LANES) {
+                        let (px, py, pz) = lanes_of(p);
+                        let v = f.lanes_on(isa, &px, &py, &pz, core, 0..1);
+                        let w = r.lanes_on(isa, &px, &py, &pz, core, 0..1);
+                        for l in 0..p.len() {
+                            for i in 0..3 {
+                                assert_eq!(v[i][l], -w[i][l], "{isa:?} at {}", p[l]);
+                            }
+                        }
+                    }
+                }
+            }
+        }
     }
 
     /// A field built from indexed segments (shared vertices evaluated once per
