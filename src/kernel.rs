@@ -288,17 +288,25 @@ impl Isa {
         Isa::Generic
     }
 
+    /// Whether this processor can run the path.
+    pub(crate) fn supported(self) -> bool {
+        match self {
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx512 => std::arch::is_x86_feature_detected!("avx512f"),
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+            #[cfg(not(target_arch = "x86_64"))]
+            Isa::Avx512 | Isa::Avx2 => false,
+            Isa::Generic => true,
+        }
+    }
+
     /// The paths this processor can run (for the tests that compare them).
     #[cfg(test)]
     pub(crate) fn available() -> Vec<Isa> {
-        let best = Isa::detect();
         [Isa::Avx512, Isa::Avx2, Isa::Generic]
             .into_iter()
-            .filter(|i| match best {
-                Isa::Avx512 => true,
-                Isa::Avx2 => *i != Isa::Avx512,
-                Isa::Generic => *i == Isa::Generic,
-            })
+            .filter(|i| i.supported())
             .collect()
     }
 }
@@ -500,7 +508,7 @@ impl Field {
         match isa {
             #[cfg(target_arch = "x86_64")]
             Isa::Avx512 => {
-                assert!(std::arch::is_x86_feature_detected!("avx512f"));
+                assert!(isa.supported());
                 // SAFETY: the processor supports AVX-512F (asserted just above).
                 unsafe {
                     match core {
@@ -511,7 +519,7 @@ impl Field {
             }
             #[cfg(target_arch = "x86_64")]
             Isa::Avx2 => {
-                assert!(std::arch::is_x86_feature_detected!("avx2"));
+                assert!(isa.supported());
                 // SAFETY: the processor supports AVX2 (asserted just above).
                 unsafe {
                     match core {
@@ -644,7 +652,7 @@ impl Field {
         assert!(core.is_none_or(|c| c.len() >= range.end));
         #[cfg(target_arch = "x86_64")]
         if isa == Isa::Avx512 {
-            assert!(std::arch::is_x86_feature_detected!("avx512f"));
+            assert!(isa.supported());
             // SAFETY: the processor supports AVX-512F (asserted just above).
             return unsafe {
                 match core {

@@ -479,6 +479,7 @@ impl Tree {
     /// caller's list: a smaller group ball opens fewer nodes. The order depends
     /// only on the points (ties by index), not on the thread count.
     fn induced_on(&self, isa: Isa, points: &[Vec3], out: &mut [Vec3]) {
+        assert!(isa.supported());
         let order = morton_order(points);
         let sorted: Vec<Vec3> = order.iter().map(|&i| points[i]).collect();
         let mut v = vec![Vec3::zeros(); points.len()];
@@ -494,14 +495,15 @@ impl Tree {
         }
     }
 
-    /// [`Tree::group_body`] on the path `isa` (detected by the caller).
+    /// [`Tree::group_body`] on the path `isa` (supported: asserted by
+    /// [`Tree::induced_on`]).
     fn group(&self, isa: Isa, p: &[Vec3], out: &mut [Vec3], work: &mut Work) {
         match isa {
             #[cfg(target_arch = "x86_64")]
-            // SAFETY: `isa` comes from Isa::detect: the processor has AVX-512F.
+            // SAFETY: `isa` is supported (asserted in induced_on): AVX-512F is there.
             Isa::Avx512 => unsafe { self.group_avx512(p, out, work) },
             #[cfg(target_arch = "x86_64")]
-            // SAFETY: `isa` comes from Isa::detect: the processor has AVX2.
+            // SAFETY: `isa` is supported (asserted in induced_on): AVX2 is there.
             Isa::Avx2 => unsafe { self.group_avx2(p, out, work) },
             _ => self.group_body(Isa::Generic, p, out, work),
         }
