@@ -14,7 +14,7 @@
 use crate::error::{Error, Result};
 use crate::gmres;
 use crate::influence::{self, PointInfluence, Rings};
-use crate::kernel::{self, Field, Segments, Sources};
+use crate::kernel::{Field, Segments, Sources};
 use crate::kinematics::{self, body_to_earth, Deformation, FlightCondition, Placement};
 use crate::lattice::Lattice;
 use crate::loads::{self, PanelLoads};
@@ -1061,6 +1061,16 @@ impl Simulation {
         }
     }
 
+    /// The wake's attached row (earth frame) in the selected evaluation; it has a
+    /// segment per strip edge only, so no tree.
+    fn attached_sources(&self) -> Sources {
+        let attached = self.wake.attached();
+        match self.evaluation {
+            Evaluation::Direct => Sources::Direct(attached),
+            Evaluation::Fast => Sources::Fast(Field::from_segments(&attached, |p| *p)),
+        }
+    }
+
     /// The wing's segments with the current strengths, vertices mapped by `f`.
     fn wing_sources(&self, f: impl Fn(&Vec3) -> Vec3) -> Sources {
         let segments = self.rings().segments(&self.gamma);
@@ -1078,7 +1088,7 @@ impl Simulation {
             return vec![Vec3::zeros(); points.len()];
         }
         let pe: Vec<Vec3> = points.iter().map(|p| self.placement.to_earth(p)).collect();
-        let attached = kernel::induced(&pe, &self.wake.attached(), 0.0);
+        let attached = self.attached_sources().induced(&pe, 0.0);
         wake.induced(&pe, self.settings.k_wake)
             .iter()
             .zip(&attached)
@@ -1147,7 +1157,9 @@ impl Simulation {
             .wing_sources(|p| self.placement.to_earth(p))
             .induced(&points, self.settings.k_wing);
         // the attached row by the rule of the wing segments it cancels (k_wing)
-        let attached = kernel::induced(&points, &self.wake.attached(), self.settings.k_wing);
+        let attached = self
+            .attached_sources()
+            .induced(&points, self.settings.k_wing);
         let vwake = wake.induced(&points, self.settings.k_wake);
         let limit = WAKE_BLOWUP * flight.airspeed;
         let mut out = Vec::with_capacity(points.len());
