@@ -889,8 +889,9 @@ pub(crate) fn lanes_of(p: &[Vec3]) -> ([f64; LANES], [f64; LANES], [f64; LANES])
 pub enum Sources {
     Direct(Segments),
     Fast(Field),
-    /// Segments without core (k = 0 only) in a treecode.
-    Tree(crate::treecode::Tree),
+    /// Segments without core (k = 0 only) in a treecode, evaluated with the
+    /// opening angle given (shared: one tree serves two evaluations).
+    Tree(std::sync::Arc<crate::treecode::Tree>, f64),
 }
 
 impl Sources {
@@ -898,7 +899,7 @@ impl Sources {
         match self {
             Sources::Direct(s) => s.is_empty(),
             Sources::Fast(f) => f.is_empty(),
-            Sources::Tree(t) => t.is_empty(),
+            Sources::Tree(t, _) => t.is_empty(),
         }
     }
 
@@ -908,7 +909,7 @@ impl Sources {
         match self {
             Sources::Direct(s) => induced(points, s, k),
             Sources::Fast(f) => f.induced(points, k),
-            Sources::Tree(t) => t.induced(points),
+            Sources::Tree(t, theta) => t.induced_at_angle(points, *theta),
         }
     }
 }

@@ -250,6 +250,12 @@ pub struct Simulation {
     lu_deflections: Option<Vec<f64>>,
     #[serde(skip)]
     cache: Option<Cache>,
+    /// The wake treecode of the last step's inwash, built on the wake as it still
+    /// is: the next step's convection evaluates it with its own opening angle (the
+    /// moments do not depend on the angle) instead of building a second tree of
+    /// the same segments. Dropped whenever the wake changes; not serialised.
+    #[serde(skip)]
+    wake_tree: Option<Arc<Tree>>,
     gamma: Vec<f64>,
     sigma: Vec<f64>,
     /// Deflections of the last solve (for d delta/dt).
@@ -419,6 +425,7 @@ impl Simulation {
             ring_deflections: vec![0.0; n],
             lu_deflections: None,
             cache: None,
+            wake_tree: None,
             gamma: Vec::new(),
             sigma: Vec::new(),
             deflections: vec![0.0; n],
@@ -705,6 +712,7 @@ impl Simulation {
         let first = self.te_offset.is_none();
         let steady_start = self.settings.steady_start && self.deformation.is_none();
         if first {
+            self.wake_tree = None;
             if steady_start {
                 self.fix_te_offset(dt, &flight)?;
                 self.lay_steady_wake(dt, &flight)?;
@@ -721,6 +729,7 @@ impl Simulation {
             let v = self.wake_velocities(&flight)?;
             self.wake.convect(&v, dt);
         }
+        self.wake_tree = None;
         self.timings.wake_convection += clock.elapsed();
         let clock = Instant::now();
         if first && !steady_start {
@@ -759,6 +768,9 @@ impl Simulation {
         // 4. solve
         let clock = Instant::now();
         let wake_segments = self.wake_sources(THETA_INWASH);
+        if let Sources::Tree(tree, _) = &wake_segments {
+            self.wake_tree = Some(tree.clone());
+        }
         let vw_colloc = self.wake_induced(&self.rings().colloc, &wake_segments);
         let points = loads::load_points(self.rings());
         let vw_loads = self.wake_induced(&points, &wake_segments);
@@ -1055,7 +1067,11 @@ impl Simulation {
         match self.evaluation {
             Evaluation::Direct => Sources::Direct(self.wake.segments()),
             Evaluation::Fast if self.settings.k_wake == 0.0 => {
-                Sources::Tree(Tree::new(self.wake.field(), theta))
+                let tree = self
+                    .wake_tree
+                    .clone()
+                    .unwrap_or_else(|| Arc::new(Tree::new(self.wake.field(), theta)));
+                Sources::Tree(tree, theta)
             }
             Evaluation::Fast => Sources::Fast(self.wake.field()),
         }

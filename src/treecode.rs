@@ -464,11 +464,17 @@ impl Tree {
 
     /// Velocities induced at `points` (no core), within the bound of the module doc.
     pub fn induced(&self, points: &[Vec3]) -> Vec<Vec3> {
+        self.induced_at_angle(points, self.theta)
+    }
+
+    /// [`Tree::induced`] with the opening angle `theta` instead of the tree's own
+    /// (the moments do not depend on it), so one tree serves both accuracies.
+    pub fn induced_at_angle(&self, points: &[Vec3], theta: f64) -> Vec<Vec3> {
         let mut out = vec![Vec3::zeros(); points.len()];
         if self.is_empty() {
             return out;
         }
-        self.induced_on(Isa::detect(), points, &mut out);
+        self.induced_on(Isa::detect(), points, theta, &mut out);
         out
     }
 
@@ -478,7 +484,7 @@ impl Tree {
     /// group of `LANES` is a compact patch, not a strip along a row of the
     /// caller's list: a smaller group ball opens fewer nodes. The order depends
     /// only on the points (ties by index), not on the thread count.
-    fn induced_on(&self, isa: Isa, points: &[Vec3], out: &mut [Vec3]) {
+    fn induced_on(&self, isa: Isa, points: &[Vec3], theta: f64, out: &mut [Vec3]) {
         assert!(isa.supported());
         let order = morton_order(points);
         let sorted: Vec<Vec3> = order.iter().map(|&i| points[i]).collect();
@@ -487,7 +493,7 @@ impl Tree {
             .zip(sorted.par_chunks(4 * LANES))
             .for_each_init(Work::default, |work, (o, p)| {
                 for (o, p) in o.chunks_mut(LANES).zip(p.chunks(LANES)) {
-                    self.group(isa, p, o, work);
+                    self.group(isa, p, theta, o, work);
                 }
             });
         for (&i, v) in order.iter().zip(&v) {
@@ -497,35 +503,35 @@ impl Tree {
 
     /// [`Tree::group_body`] on the path `isa` (supported: asserted by
     /// [`Tree::induced_on`]).
-    fn group(&self, isa: Isa, p: &[Vec3], out: &mut [Vec3], work: &mut Work) {
+    fn group(&self, isa: Isa, p: &[Vec3], theta: f64, out: &mut [Vec3], work: &mut Work) {
         match isa {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: `isa` is supported (asserted in induced_on): AVX-512F is there.
-            Isa::Avx512 => unsafe { self.group_avx512(p, out, work) },
+            Isa::Avx512 => unsafe { self.group_avx512(p, theta, out, work) },
             #[cfg(target_arch = "x86_64")]
             // SAFETY: `isa` is supported (asserted in induced_on): AVX2 is there.
-            Isa::Avx2 => unsafe { self.group_avx2(p, out, work) },
-            _ => self.group_body(Isa::Generic, p, out, work),
+            Isa::Avx2 => unsafe { self.group_avx2(p, theta, out, work) },
+            _ => self.group_body(Isa::Generic, p, theta, out, work),
         }
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f")]
-    unsafe fn group_avx512(&self, p: &[Vec3], out: &mut [Vec3], work: &mut Work) {
-        self.group_body(Isa::Avx512, p, out, work)
+    unsafe fn group_avx512(&self, p: &[Vec3], theta: f64, out: &mut [Vec3], work: &mut Work) {
+        self.group_body(Isa::Avx512, p, theta, out, work)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn group_avx2(&self, p: &[Vec3], out: &mut [Vec3], work: &mut Work) {
-        self.group_body(Isa::Avx2, p, out, work)
+    unsafe fn group_avx2(&self, p: &[Vec3], theta: f64, out: &mut [Vec3], work: &mut Work) {
+        self.group_body(Isa::Avx2, p, theta, out, work)
     }
 
     /// Traversal for up to `LANES` targets together: a cluster far from the group's
     /// bounding ball goes by its expansion at each target, a near leaf by the
     /// vectorised direct sum.
     #[inline(always)]
-    fn group_body(&self, isa: Isa, p: &[Vec3], out: &mut [Vec3], work: &mut Work) {
+    fn group_body(&self, isa: Isa, p: &[Vec3], theta: f64, out: &mut [Vec3], work: &mut Work) {
         let (px, py, pz) = lanes_of(p);
         let mut lo = p[0];
         let mut hi = p[0];
@@ -542,7 +548,7 @@ impl Tree {
         while let Some(id) = stack.pop() {
             let node = &self.nodes[id];
             let dist = (gc - node.center).norm() - gr;
-            let v = if dist > 0.0 && node.radius < self.theta * dist {
+            let v = if dist > 0.0 && node.radius < theta * dist {
                 match isa {
                     #[cfg(target_arch = "x86_64")]
                     // SAFETY: `isa` is Avx512 only where the processor has AVX-512F.
@@ -816,11 +822,11 @@ mod tests {
             .collect();
         let tree = Tree::new(field, 0.3);
         let mut reference = vec![Vec3::zeros(); points.len()];
-        tree.induced_on(Isa::Generic, &points, &mut reference);
+        tree.induced_on(Isa::Generic, &points, tree.theta, &mut reference);
         let scale = reference.iter().map(|v| v.norm()).fold(0.0, f64::max);
         for isa in Isa::available() {
             let mut v = vec![Vec3::zeros(); points.len()];
-            tree.induced_on(isa, &points, &mut v);
+            tree.induced_on(isa, &points, tree.theta, &mut v);
             for (a, b) in v.iter().zip(&reference) {
                 assert!((a - b).norm() < 1e-13 * scale, "{isa:?}: {a} vs {b}");
             }
