@@ -888,7 +888,7 @@ pub(crate) fn lanes_of(p: &[Vec3]) -> ([f64; LANES], [f64; LANES], [f64; LANES])
 #[derive(Debug, Clone)]
 pub enum Sources {
     Direct(Segments),
-    Fast(Field),
+    Fast(Box<Field>),
     /// Segments without core (k = 0 only) in a treecode, evaluated with the
     /// opening angle given (shared: one tree serves two evaluations).
     Tree(std::sync::Arc<crate::treecode::Tree>, f64),

@@ -1073,7 +1073,7 @@ impl Simulation {
                     .unwrap_or_else(|| Arc::new(Tree::new(self.wake.field(), theta)));
                 Sources::Tree(tree, theta)
             }
-            Evaluation::Fast => Sources::Fast(self.wake.field()),
+            Evaluation::Fast => Sources::Fast(Box::new(self.wake.field())),
         }
     }
 
@@ -1083,7 +1083,7 @@ impl Simulation {
         let attached = self.wake.attached();
         match self.evaluation {
             Evaluation::Direct => Sources::Direct(attached),
-            Evaluation::Fast => Sources::Fast(Field::from_segments(&attached, |p| *p)),
+            Evaluation::Fast => Sources::Fast(Box::new(Field::from_segments(&attached, |p| *p))),
         }
     }
 
@@ -1092,7 +1092,7 @@ impl Simulation {
         let segments = self.rings().segments(&self.gamma);
         match self.evaluation {
             Evaluation::Direct => Sources::Direct(segments.map(f)),
-            Evaluation::Fast => Sources::Fast(Field::from_segments(&segments, f)),
+            Evaluation::Fast => Sources::Fast(Box::new(Field::from_segments(&segments, f))),
         }
     }
 
