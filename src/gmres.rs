@@ -143,19 +143,12 @@ mod tests {
             .lu()
             .solve(&DVector::from_column_slice(&b))
             .unwrap();
-        let (x, its) = solve(
-            |x| (&a1 * DVector::from_column_slice(x)).as_slice().to_vec(),
-            |r| {
-                lu0.solve(&DVector::from_column_slice(r))
-                    .map(|v| v.as_slice().to_vec())
-            },
-            &b,
-            None,
-            1e-14,
-            30,
-            100,
-        )
-        .expect("converges");
+        let apply = |x: &[f64]| (&a1 * DVector::from_column_slice(x)).as_slice().to_vec();
+        let precondition = |r: &[f64]| {
+            lu0.solve(&DVector::from_column_slice(r))
+                .map(|v| v.as_slice().to_vec())
+        };
+        let (x, its) = solve(apply, precondition, &b, None, 1e-14, 30, 100).expect("converges");
         let err = x
             .iter()
             .zip(exact.iter())
@@ -170,19 +163,8 @@ mod tests {
         assert!(its <= 8, "{its} iterations");
         // from a close start: the same solution, in no more iterations
         let x0: Vec<f64> = exact.iter().map(|x| x * (1.0 + 1e-6)).collect();
-        let (y, warm) = solve(
-            |x| (&a1 * DVector::from_column_slice(x)).as_slice().to_vec(),
-            |r| {
-                lu0.solve(&DVector::from_column_slice(r))
-                    .map(|v| v.as_slice().to_vec())
-            },
-            &b,
-            Some(&x0),
-            1e-14,
-            30,
-            100,
-        )
-        .expect("converges");
+        let (y, warm) =
+            solve(apply, precondition, &b, Some(&x0), 1e-14, 30, 100).expect("converges");
         assert!(
             warm <= its,
             "{warm} iterations from a close start, {its} from zero"

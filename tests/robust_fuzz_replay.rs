@@ -5,19 +5,8 @@
 
 mod robust_oracle;
 
-use robust_oracle::Bytes;
-use std::path::{Path, PathBuf};
-
-const DATA: &str = "tests/data";
-
-fn files_in(dir: &str) -> Vec<PathBuf> {
-    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map(|d| d.filter_map(|e| e.ok()).map(|e| e.path()).collect())
-        .unwrap_or_default();
-    v.retain(|p| p.is_file() && p.file_name().is_some_and(|n| n != ".gitkeep"));
-    v.sort();
-    v
-}
+use robust_oracle::{files_in, Bytes, DATA};
+use std::path::Path;
 
 #[test]
 fn aircraft_and_airfoil_regressions_and_seeds() {

@@ -5,22 +5,11 @@
 
 mod robust_oracle;
 
-use robust_oracle::{Bytes, LABEL};
-use std::path::{Path, PathBuf};
+use robust_oracle::{files_in, Bytes, DATA, LABEL};
+use std::path::Path;
 use std::sync::mpsc;
 use std::time::Duration;
 use uvlm::geometry::Aircraft;
-
-const DATA: &str = "tests/data";
-
-fn files_in(dir: &str) -> Vec<PathBuf> {
-    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map(|d| d.filter_map(|e| e.ok()).map(|e| e.path()).collect())
-        .unwrap_or_default();
-    v.retain(|p| p.is_file() && p.file_name().is_some_and(|n| n != ".gitkeep"));
-    v.sort();
-    v
-}
 
 /// xorshift64: a reproducible stream of bytes for the random search.
 struct Rng(u64);

@@ -306,6 +306,21 @@ fn fmi_setup() -> &'static FmiSetup {
     })
 }
 
+/// Folder of the airfoil files the aircraft seeds refer to (and the airfoil seeds).
+pub const DATA: &str = "tests/data";
+
+/// The regular files in `dir` (none if it does not exist), sorted, without the
+/// `.gitkeep` placeholders of empty corpus folders: the seeds and regressions the
+/// normal tests replay.
+pub fn files_in(dir: &str) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map(|d| d.filter_map(|e| e.ok()).map(|e| e.path()).collect())
+        .unwrap_or_default();
+    v.retain(|p| p.is_file() && p.file_name().is_some_and(|n| n != ".gitkeep"));
+    v.sort();
+    v
+}
+
 fn valid(status: fmi2Status) {
     assert!((FMI2_OK..=FMI2_FATAL).contains(&status), "status {status}");
 }
