@@ -379,7 +379,7 @@ fn segments_field(
 
 /// The distinct points of `points` (bitwise) in order of first appearance, and the
 /// index among them of each point.
-fn distinct(points: &[Vec3]) -> (Vec<Vec3>, Vec<usize>) {
+pub(crate) fn distinct(points: &[Vec3]) -> (Vec<Vec3>, Vec<usize>) {
     let mut index: HashMap<[u64; 3], usize> = HashMap::with_capacity(points.len());
     let mut unique = Vec::with_capacity(points.len());
     let slot = points

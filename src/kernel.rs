@@ -382,6 +382,25 @@ impl Field {
         out
     }
 
+    /// The segments of `self` followed by those of `other`.
+    pub fn chain(mut self, other: &Field) -> Field {
+        for (v, w) in [
+            (&mut self.ax, &other.ax),
+            (&mut self.ay, &other.ay),
+            (&mut self.az, &other.az),
+            (&mut self.bx, &other.bx),
+            (&mut self.by, &other.by),
+            (&mut self.bz, &other.bz),
+            (&mut self.g, &other.g),
+            (&mut self.len, &other.len),
+            (&mut self.eps, &other.eps),
+        ] {
+            v.extend_from_slice(w);
+        }
+        self.shared = None;
+        self
+    }
+
     /// The segments of `segments` with every vertex mapped by `f` (a change of frame).
     pub fn from_segments(segments: &Segments, f: impl Fn(&Vec3) -> Vec3) -> Field {
         let v: Vec<Vec3> = segments.vertices.iter().map(f).collect();
@@ -417,6 +436,20 @@ impl Field {
         self.g[j]
     }
 
+    /// Core length `eps` of segment j (its core is `k * eps`).
+    pub(crate) fn eps(&self, j: usize) -> f64 {
+        self.eps[j]
+    }
+
+    /// Per segment the core term `k * eps * len` of the kernel (Eq. 3.25).
+    pub(crate) fn cores(&self, k: f64) -> Vec<f64> {
+        self.len
+            .iter()
+            .zip(&self.eps)
+            .map(|(l, e)| k * e * l)
+            .collect()
+    }
+
     /// The segments in the order `order` (a permutation of 0..len).
     pub(crate) fn permuted(&self, order: &[usize]) -> Field {
         let p = |v: &Vec<f64>| order.iter().map(|&j| v[j]).collect();
@@ -446,12 +479,7 @@ impl Field {
         if self.is_empty() {
             return out;
         }
-        let core: Vec<f64> = self
-            .len
-            .iter()
-            .zip(&self.eps)
-            .map(|(l, e)| k * e * l)
-            .collect();
+        let core = self.cores(k);
         let isa = Isa::detect();
         let core = if k == 0.0 { None } else { Some(&core[..]) };
         out.par_chunks_mut(16 * LANES)
@@ -889,8 +917,8 @@ pub(crate) fn lanes_of(p: &[Vec3]) -> ([f64; LANES], [f64; LANES], [f64; LANES])
 pub enum Sources {
     Direct(Segments),
     Fast(Box<Field>),
-    /// Segments without core (k = 0 only) in a treecode, evaluated with the
-    /// opening angle given (shared: one tree serves two evaluations).
+    /// Segments in a treecode (their core factor is the tree's own), evaluated
+    /// with the opening angle given (shared: one tree serves two evaluations).
     Tree(std::sync::Arc<crate::treecode::Tree>, f64),
 }
 
@@ -903,8 +931,8 @@ impl Sources {
         }
     }
 
-    /// Velocities induced at `points`, cores `k * eps` (a tree ignores `k`: it is
-    /// built only for k = 0).
+    /// Velocities induced at `points`, cores `k * eps` (a tree ignores `k`: it
+    /// has its own, [`crate::treecode::Tree::with_core`]).
     pub fn induced(&self, points: &[Vec3], k: f64) -> Vec<Vec3> {
         match self {
             Sources::Direct(s) => induced(points, s, k),

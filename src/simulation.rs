@@ -347,6 +347,12 @@ const WAKE_BLOWUP: f64 = 50.0;
 /// them only through the wake geometry, one step's error times dt.
 const THETA_INWASH: f64 = 0.12;
 const THETA_CONVECTION: f64 = 0.3;
+/// Opening angle of the wing's treecode at the wake vertices (with its core,
+/// [`Tree::with_core`]). The wing's field dominates the near wake's motion, so
+/// it needs more than the wake's own: measured on the transport (case 2 of
+/// `make bench`), theta 0.2 gives 7.7e-6 of the peak velocity and loads within
+/// 8e-9 of the direct sum, 0.3 gives 1.2e-3 and loads 2.2e-6 off.
+const THETA_WING_AT_WAKE: f64 = 0.2;
 
 /// Length of the initial discrete wake of a steady start with unlimited rows, in
 /// reference spans.
@@ -771,9 +777,8 @@ impl Simulation {
         if let Sources::Tree(tree, _) = &wake_segments {
             self.wake_tree = Some(tree.clone());
         }
-        let vw_colloc = self.wake_induced(&self.rings().colloc, &wake_segments);
         let points = loads::load_points(self.rings());
-        let vw_loads = self.wake_induced(&points, &wake_segments);
+        let (vw_colloc, vw_loads) = self.wake_inwash(&points, &wake_segments);
         self.timings.wake_inwash += clock.elapsed();
         let clock = Instant::now();
         let rhs = self.rhs(&vw_colloc, Some(&delta_dot));
@@ -1112,6 +1117,20 @@ impl Simulation {
             .collect()
     }
 
+    /// [`Self::wake_induced`] at the collocation points and at the load `points`,
+    /// each distinct point once (neighbouring panels share their side midpoints).
+    fn wake_inwash(&self, points: &[Vec3], wake: &Sources) -> (Vec<Vec3>, Vec<Vec3>) {
+        let colloc = &self.rings().colloc;
+        let all: Vec<Vec3> = colloc.iter().chain(points).copied().collect();
+        let (unique, slot) = influence::distinct(&all);
+        let v = self.wake_induced(&unique, wake);
+        let (a, b) = slot.split_at(colloc.len());
+        (
+            a.iter().map(|&i| v[i]).collect(),
+            b.iter().map(|&i| v[i]).collect(),
+        )
+    }
+
     /// Right-hand side (Eq. 3.14): -(v_air + v_wake) . n at every collocation point,
     /// `vw` the wake-induced velocity there.
     fn rhs(&self, vw: &[Vec3], delta_dot: Option<&[f64]>) -> Vec<f64> {
@@ -1161,6 +1180,26 @@ impl Simulation {
         Ok(p)
     }
 
+    /// Velocity (earth frame) induced at the wake's `points` by the wing and the
+    /// wake's attached row, both with the wing core k_wing (the attached row by the
+    /// rule of the wing segments it cancels). The fast evaluation puts them in one
+    /// treecode with that core ([`Tree::with_core`]).
+    fn wing_at_wake(&self, points: &[Vec3]) -> Vec<Vec3> {
+        let k = self.settings.k_wing;
+        let wing = self.wing_sources(|p| self.placement.to_earth(p));
+        match (&self.evaluation, wing) {
+            (Evaluation::Fast, Sources::Fast(wing)) => {
+                let attached = Field::from_segments(&self.wake.attached(), |p| *p);
+                Tree::with_core(wing.chain(&attached), THETA_WING_AT_WAKE, k).induced(points)
+            }
+            (_, wing) => {
+                let attached = self.attached_sources().induced(points, k);
+                let v = wing.induced(points, k);
+                v.iter().zip(&attached).map(|(a, b)| a + b).collect()
+            }
+        }
+    }
+
     /// Velocities (earth frame) of the wake vertices at the current time.
     fn wake_velocities(&self, flight: &FlightCondition) -> Result<Vec<Vec3>> {
         let points = self.wake.vertices();
@@ -1169,18 +1208,12 @@ impl Simulation {
             return Ok(vec![wind; points.len()]);
         }
         let wake = self.wake_sources(THETA_CONVECTION);
-        let vwing = self
-            .wing_sources(|p| self.placement.to_earth(p))
-            .induced(&points, self.settings.k_wing);
-        // the attached row by the rule of the wing segments it cancels (k_wing)
-        let attached = self
-            .attached_sources()
-            .induced(&points, self.settings.k_wing);
+        let vwing = self.wing_at_wake(&points);
         let vwake = wake.induced(&points, self.settings.k_wake);
         let limit = WAKE_BLOWUP * flight.airspeed;
         let mut out = Vec::with_capacity(points.len());
-        for ((a, b), c) in vwing.iter().zip(&vwake).zip(&attached) {
-            let v = a + b + c;
+        for (a, b) in vwing.iter().zip(&vwake) {
+            let v = a + b;
             let speed = v.norm();
             if speed.is_nan() || speed >= limit {
                 return Err(Error::Solver(format!(

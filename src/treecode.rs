@@ -21,6 +21,17 @@
 //! low moments of a wake cluster nearly cancel). [`Tree::induced`] is checked against
 //! the direct sum in the tests.
 //!
+//! Segments with the cores of 3.3.6 ([`Tree::with_core`]: the wing, seen from the
+//! wake) are summed with their cores where near; far away the expansion of the law
+//! without core stands for them. The core scales the plain law by
+//! (c / (c + k eps L))^2, c = |r1 x r2| = L d (d the distance from the segment's
+//! line), so the difference is at most 2 k eps / d of the plain velocity
+//! g L |cos t1 - cos t2| / d <= g L^2 d / r^3 (r >= R - rho from any point of the
+//! segment): |du| <= 2 (k eps)_max S / (R - rho)^3 per cluster. A cored cluster is
+//! therefore used only when also R - rho >= 2 (1 - theta) (k eps)_max /
+//! ((P + 2) theta^(P+1)), which keeps that difference within the truncation bound
+//! above (the total within twice the bound).
+//!
 //! For the evaluation, u = sum_c a_c V_c with per-node vectors V_c collecting the
 //! moments (`Tree::far`), vectorised over the targets (an AVX-512 build with
 //! intrinsics where the processor has it). The traversal is per group of `LANES`
@@ -230,12 +241,37 @@ const fn m2m() -> [(usize, usize, usize, f64); M2M_LEN] {
     out
 }
 
+/// The far-field vectors V_c = sum over (k, i) with k + e_i = c of
+/// -(k_i + 1) e_i x M^k of the moments `m`, so that u = sum_c a_c V_c.
+fn far_vectors(m: &[[f64; 3]; NM]) -> [[f64; 3]; NC] {
+    let mut far = [[0.0; 3]; NC];
+    for (q, k) in INDICES[..NM].iter().enumerate() {
+        let mq = m[q];
+        for i in 0..3 {
+            let f = -((k[i] + 1) as f64);
+            // e_i x M
+            let cross = [
+                [0.0, -mq[2], mq[1]],
+                [mq[2], 0.0, -mq[0]],
+                [-mq[1], mq[0], 0.0],
+            ][i];
+            let v = &mut far[PLUS1[q][i]];
+            for x in 0..3 {
+                v[x] += f * cross[x];
+            }
+        }
+    }
+    far
+}
+
 #[derive(Debug, Clone)]
 struct Node {
     start: usize,
     end: usize,
     center: Vec3,
     radius: f64,
+    /// The largest core length k eps of its segments (0 without core).
+    core: f64,
     /// Children (index of the first; the second follows its subtree), None for a leaf.
     children: Option<(usize, usize)>,
     /// A leaf's range in `Tree::verts`.
@@ -248,6 +284,11 @@ pub struct Tree {
     field: Field,
     nodes: Vec<Node>,
     theta: f64,
+    /// Core factor of the segments (their cores are k eps; 0: none).
+    k: f64,
+    /// Per segment (in tree order) its core term k eps L of the kernel, empty
+    /// without core.
+    core: Vec<f64>,
     /// Per node: the moments M^k (x, y, z components) for |k| <= P about its centre.
     moments: Vec<[[f64; 3]; NM]>,
     /// The distinct end points of each leaf's segments (bitwise), leaf by leaf
@@ -264,6 +305,13 @@ pub struct Tree {
 impl Tree {
     /// The tree of `field` (segments without core) with opening angle `theta` (< 1).
     pub fn new(field: Field, theta: f64) -> Tree {
+        Tree::with_core(field, theta, 0.0)
+    }
+
+    /// The tree of `field` whose segments have the cores k eps of 3.3.6 (Eq.
+    /// 3.25), summed with them where near; far clusters go by the expansion of
+    /// the law without core, within the bound of the module doc.
+    pub fn with_core(field: Field, theta: f64, k: f64) -> Tree {
         let n = field.len();
         let mut order: Vec<usize> = (0..n).collect();
         let mid: Vec<Vec3> = (0..n).map(|j| (field.a(j) + field.b(j)) * 0.5).collect();
@@ -271,6 +319,8 @@ impl Tree {
             field,
             nodes: Vec::new(),
             theta,
+            k,
+            core: Vec::new(),
             moments: Vec::new(),
             verts: Vec::new(),
             ends: Vec::new(),
@@ -280,9 +330,11 @@ impl Tree {
             tree.split(&mut order, 0, &mid);
             tree.field = tree.field.permuted(&order);
             tree.moments = vec![[[0.0; 3]; NM]; tree.nodes.len()];
-            tree.far = vec![[[0.0; 3]; NC]; tree.nodes.len()];
-            tree.finish(0);
+            tree.finish();
             tree.index_leaves();
+            if k != 0.0 {
+                tree.core = tree.field.cores(k);
+            }
         }
         tree
     }
@@ -334,6 +386,7 @@ impl Tree {
             end: start + order.len(),
             center: Vec3::zeros(),
             radius: 0.0,
+            core: 0.0,
             children: None,
             verts: 0..0,
         });
@@ -357,105 +410,114 @@ impl Tree {
         id
     }
 
-    /// Centres, radii and moments, leaves from the segments, parents by shifting
-    /// their children's moments (M2M); then the far-field vectors. Returns the
-    /// node's bounding box (a parent's is the union of its children's).
-    fn finish(&mut self, id: usize) -> (Vec3, Vec3) {
+    /// Centres, radii, moments and far-field vectors of every node. Leaves (their
+    /// moments from the segments: the bulk of the work) and the parents' radii are
+    /// computed in parallel, each node by itself; boxes, centres and the moment
+    /// shifts (M2M) of the parents go bottom-up (nodes are in pre-order, so a
+    /// child's index is above its parent's). A parent's bounding box is the union
+    /// of its children's.
+    fn finish(&mut self) {
+        let n = self.nodes.len();
+        let empty = (Vec3::repeat(f64::INFINITY), Vec3::repeat(f64::NEG_INFINITY));
+        let mut boxes = vec![empty; n];
+        let leaves: Vec<usize> = (0..n)
+            .filter(|&id| self.nodes[id].children.is_none())
+            .collect();
+        let done: Vec<_> = leaves.par_iter().map(|&id| self.leaf(id)).collect();
+        for (&id, (bx, core, m)) in leaves.iter().zip(done) {
+            boxes[id] = bx;
+            self.nodes[id].center = (bx.0 + bx.1) * 0.5;
+            self.nodes[id].core = core;
+            self.moments[id] = m;
+        }
+        for id in (0..n).rev() {
+            if let Some((l, r)) = self.nodes[id].children {
+                boxes[id] = (boxes[l].0.inf(&boxes[r].0), boxes[l].1.sup(&boxes[r].1));
+                self.nodes[id].center = (boxes[id].0 + boxes[id].1) * 0.5;
+                self.nodes[id].core = self.nodes[l].core.max(self.nodes[r].core);
+            }
+        }
+        let radii: Vec<f64> = self
+            .nodes
+            .par_iter()
+            .map(|node| {
+                (node.start..node.end)
+                    .map(|j| {
+                        (self.field.a(j) - node.center)
+                            .norm()
+                            .max((self.field.b(j) - node.center).norm())
+                    })
+                    .fold(0.0, f64::max)
+            })
+            .collect();
+        for (node, r) in self.nodes.iter_mut().zip(radii) {
+            node.radius = r;
+        }
+        for id in (0..n).rev() {
+            let Some((l, r)) = self.nodes[id].children else {
+                continue;
+            };
+            let mut m = [[0.0; 3]; NM];
+            for c in [l, r] {
+                let delta = monomials(&(self.nodes[c].center - self.nodes[id].center));
+                let mc = &self.moments[c];
+                for &(q, j, rest, binom) in &M2M {
+                    let f = binom * delta[rest];
+                    for i in 0..3 {
+                        m[q][i] += f * mc[j][i];
+                    }
+                }
+            }
+            self.moments[id] = m;
+        }
+        self.far = self.moments.par_iter().map(far_vectors).collect();
+    }
+
+    /// Bounding box, largest core length (k eps) and moments of leaf `id` about
+    /// its box centre.
+    fn leaf(&self, id: usize) -> ((Vec3, Vec3), f64, [[f64; 3]; NM]) {
         let (start, end) = (self.nodes[id].start, self.nodes[id].end);
         let mut lo = Vec3::repeat(f64::INFINITY);
         let mut hi = Vec3::repeat(f64::NEG_INFINITY);
-        if start == end {
-            return (lo, hi);
-        }
-        if let Some((l, r)) = self.nodes[id].children {
-            let (a, b) = self.finish(l);
-            let (c, d) = self.finish(r);
-            (lo, hi) = (a.inf(&c), b.sup(&d));
-        } else {
-            for j in start..end {
-                for p in [self.field.a(j), self.field.b(j)] {
-                    lo = lo.inf(&p);
-                    hi = hi.sup(&p);
-                }
+        for j in start..end {
+            for p in [self.field.a(j), self.field.b(j)] {
+                lo = lo.inf(&p);
+                hi = hi.sup(&p);
             }
         }
-        let center = (lo + hi) * 0.5;
-        let radius = (start..end)
-            .map(|j| {
-                (self.field.a(j) - center)
-                    .norm()
-                    .max((self.field.b(j) - center).norm())
-            })
+        let core = (start..end)
+            .map(|j| self.k * self.field.eps(j))
             .fold(0.0, f64::max);
+        let center = (lo + hi) * 0.5;
         let mut m = [[0.0; 3]; NM];
-        match self.nodes[id].children {
-            None => {
-                // 3-point Gauss-Legendre on [0, 1]: exact for |k| <= 5.
-                let r = 0.5 * (0.6f64).sqrt();
-                let gauss = [
-                    (0.5 - r, 5.0 / 18.0),
-                    (0.5, 4.0 / 9.0),
-                    (0.5 + r, 5.0 / 18.0),
-                ];
-                for j in start..end {
-                    let (a, b) = (self.field.a(j), self.field.b(j));
-                    let dl = (b - a) * self.field.g(j);
-                    // the monomials of the three points side by side (independent
-                    // product chains)
-                    let s = gauss.map(|(t, _)| a + (b - a) * t - center);
-                    let mut mono = [[1.0; 3]; NM];
-                    for q in 1..NM {
-                        let (p, i) = PARENT[q];
-                        for g in 0..3 {
-                            mono[q][g] = mono[p][g] * s[g][i];
-                        }
-                    }
-                    for q in 0..NM {
-                        let w = gauss[0].1 * mono[q][0]
-                            + gauss[1].1 * mono[q][1]
-                            + gauss[2].1 * mono[q][2];
-                        for i in 0..3 {
-                            m[q][i] += w * dl[i];
-                        }
-                    }
+        // 3-point Gauss-Legendre on [0, 1]: exact for |k| <= 5.
+        let r = 0.5 * (0.6f64).sqrt();
+        let gauss = [
+            (0.5 - r, 5.0 / 18.0),
+            (0.5, 4.0 / 9.0),
+            (0.5 + r, 5.0 / 18.0),
+        ];
+        for j in start..end {
+            let (a, b) = (self.field.a(j), self.field.b(j));
+            let dl = (b - a) * self.field.g(j);
+            // the monomials of the three points side by side (independent
+            // product chains)
+            let s = gauss.map(|(t, _)| a + (b - a) * t - center);
+            let mut mono = [[1.0; 3]; NM];
+            for q in 1..NM {
+                let (p, i) = PARENT[q];
+                for g in 0..3 {
+                    mono[q][g] = mono[p][g] * s[g][i];
                 }
             }
-            Some((l, r)) => {
-                for c in [l, r] {
-                    let delta = monomials(&(self.nodes[c].center - center));
-                    let mc = &self.moments[c];
-                    for &(q, j, rest, binom) in &M2M {
-                        let f = binom * delta[rest];
-                        for i in 0..3 {
-                            m[q][i] += f * mc[j][i];
-                        }
-                    }
+            for q in 0..NM {
+                let w = gauss[0].1 * mono[q][0] + gauss[1].1 * mono[q][1] + gauss[2].1 * mono[q][2];
+                for i in 0..3 {
+                    m[q][i] += w * dl[i];
                 }
             }
         }
-        let mut far = [[0.0; 3]; NC];
-        for (q, k) in INDICES[..NM].iter().enumerate() {
-            let mq = m[q];
-            for i in 0..3 {
-                let f = -((k[i] + 1) as f64);
-                // e_i x M
-                let cross = [
-                    [0.0, -mq[2], mq[1]],
-                    [mq[2], 0.0, -mq[0]],
-                    [-mq[1], mq[0], 0.0],
-                ][i];
-                let v = &mut far[PLUS1[q][i]];
-                for x in 0..3 {
-                    v[x] += f * cross[x];
-                }
-            }
-        }
-        let node = &mut self.nodes[id];
-        node.center = center;
-        node.radius = radius;
-        self.moments[id] = m;
-        self.far[id] = far;
-        (lo, hi)
+        ((lo, hi), core, m)
     }
 
     pub fn is_empty(&self) -> bool {
@@ -541,6 +603,9 @@ impl Tree {
         }
         let gc = (lo + hi) * 0.5;
         let gr = p.iter().map(|q| (q - gc).norm()).fold(0.0, f64::max);
+        // the core clause of the acceptance test (module doc)
+        let core_reach = 2.0 * (1.0 - theta) / ((P + 2) as f64 * theta.powi(P as i32 + 1));
+        let core = (!self.core.is_empty()).then_some(&self.core[..]);
         let mut acc = [[0.0; LANES]; 3];
         let stack = &mut work.stack;
         stack.clear();
@@ -548,7 +613,10 @@ impl Tree {
         while let Some(id) = stack.pop() {
             let node = &self.nodes[id];
             let dist = (gc - node.center).norm() - gr;
-            let v = if dist > 0.0 && node.radius < theta * dist {
+            let far = dist > 0.0
+                && node.radius < theta * dist
+                && dist - node.radius >= core_reach * node.core;
+            let v = if far {
                 match isa {
                     #[cfg(target_arch = "x86_64")]
                     // SAFETY: `isa` is Avx512 only where the processor has AVX-512F.
@@ -566,7 +634,7 @@ impl Tree {
                 self.field.lanes_shared(
                     isa,
                     (&px, &py, &pz),
-                    None,
+                    core,
                     node.start..node.end,
                     &self.verts[node.verts.clone()],
                     &self.ends[node.start..node.end],
@@ -810,6 +878,52 @@ mod tests {
         assert!(e1 < e2 / 16.0 && e2 < e3 / 4.0, "{e1:e} {e2:e} {e3:e}");
         // ... and is small at the opening angle the simulation uses
         assert!(e1 < 1e-6 * scale, "theta 0.1: {e1:e}");
+    }
+
+    /// With cores: near segments are summed with them (a point close to the
+    /// sheet sees the cored law, not the plain one), far clusters go by the
+    /// plain expansion only beyond the core clause, and the result converges to
+    /// the cored direct sum.
+    #[test]
+    fn cored_treecode_equals_the_cored_direct_sum() {
+        let field = sheet(20, 30);
+        let k = 0.05;
+        // from the sheet (z 0.02) out to 8 m
+        let points: Vec<Vec3> = (0..400)
+            .map(|i| {
+                let t = i as f64;
+                Vec3::new(
+                    -0.5 + 0.02 * t,
+                    -1.1 + 0.0055 * t,
+                    0.02 * (1.0 + t * t / 40.0),
+                )
+            })
+            .collect();
+        let cored = field.induced(&points, k);
+        let plain = field.induced(&points, 0.0);
+        let scale = cored.iter().map(|v| v.norm()).fold(0.0, f64::max);
+        let max_diff = |a: &[Vec3], b: &[Vec3]| {
+            a.iter()
+                .zip(b)
+                .map(|(a, b)| (a - b).norm())
+                .fold(0.0, f64::max)
+        };
+        // the core matters here: the plain law is far off near the sheet
+        assert!(max_diff(&plain, &cored) > 1e-2 * scale);
+        let error = |theta: f64| {
+            max_diff(
+                &Tree::with_core(field.clone(), theta, k).induced(&points),
+                &cored,
+            )
+        };
+        let (e1, e2, e3) = (error(0.1), error(0.2), error(0.3));
+        eprintln!("cored: {e1:.3e} {e2:.3e} {e3:.3e} of {scale:.3e}");
+        // the expansion is used (not exact) and converges
+        assert!(
+            e1 > 0.0 && e1 < e2 / 4.0 && e2 < e3 / 4.0,
+            "{e1:e} {e2:e} {e3:e}"
+        );
+        assert!(e1 < 1e-6 * scale && e3 < 1e-2 * scale, "{e1:e} {e3:e}");
     }
 
     /// The vectorised paths (AVX-512 intrinsics, AVX2 and portable builds)
