@@ -489,35 +489,82 @@ impl Tree {
             .map(|j| self.k * self.field.eps(j))
             .fold(0.0, f64::max);
         let center = (lo + hi) * 0.5;
-        let mut m = [[0.0; 3]; NM];
-        // 3-point Gauss-Legendre on [0, 1]: exact for |k| <= 5.
+        let m = match Isa::detect() {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: detect() returns Avx512 only where the processor has AVX-512F.
+            Isa::Avx512 => unsafe { self.moments_avx512(start..end, &center) },
+            _ => self.moments_of(start..end, &center),
+        };
+        ((lo, hi), core, m)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn moments_avx512(
+        &self,
+        range: std::ops::Range<usize>,
+        center: &Vec3,
+    ) -> [[f64; 3]; NM] {
+        self.moments_of(range, center)
+    }
+
+    /// Moments about `center` of the segments `range`, by 3-point Gauss-Legendre
+    /// along each (exact for |k| <= 5), `W` segments side by side in the lanes.
+    #[inline(always)]
+    fn moments_of(&self, range: std::ops::Range<usize>, center: &Vec3) -> [[f64; 3]; NM] {
+        const W: usize = 8;
         let r = 0.5 * (0.6f64).sqrt();
         let gauss = [
             (0.5 - r, 5.0 / 18.0),
             (0.5, 4.0 / 9.0),
             (0.5 + r, 5.0 / 18.0),
         ];
-        for j in start..end {
-            let (a, b) = (self.field.a(j), self.field.b(j));
-            let dl = (b - a) * self.field.g(j);
-            // the monomials of the three points side by side (independent
-            // product chains)
-            let s = gauss.map(|(t, _)| a + (b - a) * t - center);
-            let mut mono = [[1.0; 3]; NM];
+        let mut acc = [[[0.0; W]; 3]; NM];
+        let mut j0 = range.start;
+        while j0 < range.end {
+            let n = W.min(range.end - j0);
+            // per lane: the Gauss points relative to the centre and g dl (zero in
+            // unused lanes, which then add nothing)
+            let mut s = [[[0.0; W]; 3]; 3];
+            let mut dl = [[0.0; W]; 3];
+            for l in 0..n {
+                let (a, b) = (self.field.a(j0 + l), self.field.b(j0 + l));
+                let d = b - a;
+                for (g, (t, _)) in gauss.iter().enumerate() {
+                    let p = a + d * *t - center;
+                    for i in 0..3 {
+                        s[g][i][l] = p[i];
+                    }
+                }
+                for i in 0..3 {
+                    dl[i][l] = d[i] * self.field.g(j0 + l);
+                }
+            }
+            let mut mono = [[[1.0; W]; 3]; NM];
             for q in 1..NM {
                 let (p, i) = PARENT[q];
                 for g in 0..3 {
-                    mono[q][g] = mono[p][g] * s[g][i];
+                    for l in 0..W {
+                        mono[q][g][l] = mono[p][g][l] * s[g][i][l];
+                    }
                 }
             }
             for q in 0..NM {
-                let w = gauss[0].1 * mono[q][0] + gauss[1].1 * mono[q][1] + gauss[2].1 * mono[q][2];
+                let mut w = [0.0; W];
+                for l in 0..W {
+                    w[l] = gauss[0].1 * mono[q][0][l]
+                        + gauss[1].1 * mono[q][1][l]
+                        + gauss[2].1 * mono[q][2][l];
+                }
                 for i in 0..3 {
-                    m[q][i] += w * dl[i];
+                    for l in 0..W {
+                        acc[q][i][l] += w[l] * dl[i][l];
+                    }
                 }
             }
+            j0 += n;
         }
-        ((lo, hi), core, m)
+        acc.map(|c| c.map(|lanes| lanes.iter().sum()))
     }
 
     pub fn is_empty(&self) -> bool {
