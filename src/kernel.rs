@@ -423,6 +423,23 @@ impl Field {
         self.g.len()
     }
 
+    /// Whether `other` holds the same segments bit for bit (so that anything
+    /// computed from one holds for the other exactly, signed zeros included).
+    pub fn same_bits(&self, other: &Field) -> bool {
+        let same = |a: &[f64], b: &[f64]| {
+            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+        };
+        same(&self.ax, &other.ax)
+            && same(&self.ay, &other.ay)
+            && same(&self.az, &other.az)
+            && same(&self.bx, &other.bx)
+            && same(&self.by, &other.by)
+            && same(&self.bz, &other.bz)
+            && same(&self.g, &other.g)
+            && same(&self.len, &other.len)
+            && same(&self.eps, &other.eps)
+    }
+
     pub(crate) fn a(&self, j: usize) -> Vec3 {
         Vec3::new(self.ax[j], self.ay[j], self.az[j])
     }
@@ -917,9 +934,9 @@ pub(crate) fn lanes_of(p: &[Vec3]) -> ([f64; LANES], [f64; LANES], [f64; LANES])
 pub enum Sources {
     Direct(Segments),
     Fast(Box<Field>),
-    /// Segments in a treecode (their core factor is the tree's own), evaluated
-    /// with the opening angle given (shared: one tree serves two evaluations).
-    Tree(std::sync::Arc<crate::treecode::Tree>, f64),
+    /// Segments without core in treecodes (the wake's blocks), evaluated with the
+    /// opening angle given (shared: one forest serves two evaluations).
+    Forest(std::sync::Arc<crate::treecode::Forest>, f64),
 }
 
 impl Sources {
@@ -927,17 +944,17 @@ impl Sources {
         match self {
             Sources::Direct(s) => s.is_empty(),
             Sources::Fast(f) => f.is_empty(),
-            Sources::Tree(t, _) => t.is_empty(),
+            Sources::Forest(t, _) => t.is_empty(),
         }
     }
 
-    /// Velocities induced at `points`, cores `k * eps` (a tree ignores `k`: it
-    /// has its own, [`crate::treecode::Tree::with_core`]).
+    /// Velocities induced at `points`, cores `k * eps` (a forest ignores `k`: it
+    /// holds segments without core only).
     pub fn induced(&self, points: &[Vec3], k: f64) -> Vec<Vec3> {
         match self {
             Sources::Direct(s) => induced(points, s, k),
             Sources::Fast(f) => f.induced(points, k),
-            Sources::Tree(t, theta) => t.induced_at_angle(points, *theta),
+            Sources::Forest(t, theta) => t.induced_at_angle(points, *theta),
         }
     }
 }

@@ -19,10 +19,11 @@ use crate::kinematics::{self, body_to_earth, Deformation, FlightCondition, Place
 use crate::lattice::Lattice;
 use crate::loads::{self, PanelLoads};
 use crate::steady;
-use crate::treecode::Tree;
+use crate::treecode::{Forest, Tree};
 use crate::wake::Wake;
 use crate::Vec3;
 use nalgebra::{DMatrix, DVector, Dyn, Matrix3, LU};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -250,12 +251,20 @@ pub struct Simulation {
     lu_deflections: Option<Vec<f64>>,
     #[serde(skip)]
     cache: Option<Cache>,
-    /// The wake treecode of the last step's inwash, built on the wake as it still
-    /// is: the next step's convection evaluates it with its own opening angle (the
-    /// moments do not depend on the angle) instead of building a second tree of
-    /// the same segments. Dropped whenever the wake changes; not serialised.
+    /// The wake treecodes of the last step's inwash, built on the wake as it still
+    /// is: the next step's convection evaluates them with its own opening angle
+    /// (the moments do not depend on the angle) instead of building a second
+    /// forest of the same segments. Dropped whenever the wake changes; not
+    /// serialised.
     #[serde(skip)]
-    wake_tree: Option<Arc<Tree>>,
+    wake_forest: Option<Arc<Forest>>,
+    /// The trees of the wake's blocks of rows ([`Wake::blocks`]) by key, with the
+    /// segments each was built from: a block whose segments are bitwise the same
+    /// next time keeps its tree (a rigid wake without wind), so every tree is a
+    /// function of its segments alone and the results do not depend on this
+    /// cache. Not serialised.
+    #[serde(skip)]
+    wake_blocks: Vec<(u64, Field, Arc<Tree>)>,
     gamma: Vec<f64>,
     sigma: Vec<f64>,
     /// Deflections of the last solve (for d delta/dt).
@@ -353,6 +362,9 @@ const THETA_CONVECTION: f64 = 0.3;
 /// `make bench`), theta 0.2 gives 7.7e-6 of the peak velocity and loads within
 /// 8e-9 of the direct sum, 0.3 gives 1.2e-3 and loads 2.2e-6 off.
 const THETA_WING_AT_WAKE: f64 = 0.2;
+/// Ring rows per block of a rigid wake's treecodes ([`Wake::blocks`]): per step
+/// the newest and the oldest block are rebuilt, the others kept.
+const WAKE_BLOCK_ROWS: usize = 8;
 
 /// Length of the initial discrete wake of a steady start with unlimited rows, in
 /// reference spans.
@@ -431,7 +443,8 @@ impl Simulation {
             ring_deflections: vec![0.0; n],
             lu_deflections: None,
             cache: None,
-            wake_tree: None,
+            wake_forest: None,
+            wake_blocks: Vec::new(),
             gamma: Vec::new(),
             sigma: Vec::new(),
             deflections: vec![0.0; n],
@@ -718,7 +731,7 @@ impl Simulation {
         let first = self.te_offset.is_none();
         let steady_start = self.settings.steady_start && self.deformation.is_none();
         if first {
-            self.wake_tree = None;
+            self.wake_forest = None;
             if steady_start {
                 self.fix_te_offset(dt, &flight)?;
                 self.lay_steady_wake(dt, &flight)?;
@@ -732,10 +745,11 @@ impl Simulation {
         // 1. convect the wake with the velocities at t_n
         let clock = Instant::now();
         if !self.wake.is_empty() {
+            self.refresh_wake_forest();
             let v = self.wake_velocities(&flight)?;
             self.wake.convect(&v, dt);
         }
-        self.wake_tree = None;
+        self.wake_forest = None;
         self.timings.wake_convection += clock.elapsed();
         let clock = Instant::now();
         if first && !steady_start {
@@ -773,10 +787,8 @@ impl Simulation {
         self.timings.wake_convection += clock.elapsed();
         // 4. solve
         let clock = Instant::now();
+        self.refresh_wake_forest();
         let wake_segments = self.wake_sources(THETA_INWASH);
-        if let Sources::Tree(tree, _) = &wake_segments {
-            self.wake_tree = Some(tree.clone());
-        }
         let points = loads::load_points(self.rings());
         let (vw_colloc, vw_loads) = self.wake_inwash(&points, &wake_segments);
         self.timings.wake_inwash += clock.elapsed();
@@ -1072,14 +1084,54 @@ impl Simulation {
         match self.evaluation {
             Evaluation::Direct => Sources::Direct(self.wake.segments()),
             Evaluation::Fast if self.settings.k_wake == 0.0 => {
-                let tree = self
-                    .wake_tree
-                    .clone()
-                    .unwrap_or_else(|| Arc::new(Tree::new(self.wake.field(), theta)));
-                Sources::Tree(tree, theta)
+                let forest = self.wake_forest.clone().unwrap_or_else(|| {
+                    let trees = self.wake_block_trees(&[]).into_iter();
+                    Arc::new(Forest::new(trees.map(|(_, _, t)| t).collect()))
+                });
+                Sources::Forest(forest, theta)
             }
             Evaluation::Fast => Sources::Fast(Box::new(self.wake.field())),
         }
+    }
+
+    /// Makes `wake_forest` the treecodes of the wake as it is (fast evaluation,
+    /// wake without core), keeping the trees of unchanged blocks.
+    fn refresh_wake_forest(&mut self) {
+        if self.evaluation != Evaluation::Fast
+            || self.settings.k_wake != 0.0
+            || self.wake_forest.is_some()
+        {
+            return;
+        }
+        let blocks = self.wake_block_trees(&self.wake_blocks);
+        let trees = blocks.iter().map(|(_, _, t)| t.clone()).collect();
+        self.wake_forest = Some(Arc::new(Forest::new(trees)));
+        self.wake_blocks = blocks;
+    }
+
+    /// The wake's blocks with their trees, reusing those of `cached` whose key and
+    /// segments are the same. A free wake moves as a whole every step and is one
+    /// block; a rigid one is cut into [`WAKE_BLOCK_ROWS`] rows.
+    fn wake_block_trees(&self, cached: &[(u64, Field, Arc<Tree>)]) -> Vec<(u64, Field, Arc<Tree>)> {
+        let rows = if self.settings.free_wake {
+            0
+        } else {
+            WAKE_BLOCK_ROWS
+        };
+        self.wake
+            .blocks(rows)
+            .into_par_iter()
+            .map(|(key, field)| {
+                let old = cached
+                    .iter()
+                    .find(|(k, f, _)| *k == key && f.same_bits(&field));
+                let tree = match old {
+                    Some((_, _, tree)) => tree.clone(),
+                    None => Arc::new(Tree::new(field.clone(), THETA_INWASH)),
+                };
+                (key, field, tree)
+            })
+            .collect()
     }
 
     /// The wake's attached row (earth frame) in the selected evaluation; it has a

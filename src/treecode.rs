@@ -42,6 +42,7 @@
 use crate::kernel::{lanes_of, Field, Isa, Scratch, LANES};
 use crate::Vec3;
 use rayon::prelude::*;
+use std::sync::Arc;
 
 /// Expansion order of the moments (|k| <= P).
 const P: usize = 4;
@@ -594,20 +595,7 @@ impl Tree {
     /// caller's list: a smaller group ball opens fewer nodes. The order depends
     /// only on the points (ties by index), not on the thread count.
     fn induced_on(&self, isa: Isa, points: &[Vec3], theta: f64, out: &mut [Vec3]) {
-        assert!(isa.supported());
-        let order = morton_order(points);
-        let sorted: Vec<Vec3> = order.iter().map(|&i| points[i]).collect();
-        let mut v = vec![Vec3::zeros(); points.len()];
-        v.par_chunks_mut(4 * LANES)
-            .zip(sorted.par_chunks(4 * LANES))
-            .for_each_init(Work::default, |work, (o, p)| {
-                for (o, p) in o.chunks_mut(LANES).zip(p.chunks(LANES)) {
-                    self.group(isa, p, theta, o, work);
-                }
-            });
-        for (&i, v) in order.iter().zip(&v) {
-            out[i] = *v;
-        }
+        evaluate(&[self], isa, points, theta, out);
     }
 
     /// [`Tree::group_body`] on the path `isa` (supported: asserted by
@@ -697,6 +685,71 @@ impl Tree {
         for (l, o) in out.iter_mut().enumerate() {
             *o = Vec3::new(acc[0][l], acc[1][l], acc[2][l]);
         }
+    }
+}
+
+/// The velocities of the segments of all `trees` at `points` into `out`, on the
+/// path `isa` (which must be supported). The targets are grouped in Morton order
+/// ([`Tree::induced_on`]); each group runs the traversal of every tree in turn and
+/// sums their velocities in the order of `trees`.
+fn evaluate(trees: &[&Tree], isa: Isa, points: &[Vec3], theta: f64, out: &mut [Vec3]) {
+    assert!(isa.supported());
+    let order = morton_order(points);
+    let sorted: Vec<Vec3> = order.iter().map(|&i| points[i]).collect();
+    let mut v = vec![Vec3::zeros(); points.len()];
+    v.par_chunks_mut(4 * LANES)
+        .zip(sorted.par_chunks(4 * LANES))
+        .for_each_init(Work::default, |work, (o, p)| {
+            let mut more = [Vec3::zeros(); LANES];
+            for (o, p) in o.chunks_mut(LANES).zip(p.chunks(LANES)) {
+                let Some((first, rest)) = trees.split_first() else {
+                    continue;
+                };
+                first.group(isa, p, theta, o, work);
+                for tree in rest.iter().filter(|t| !t.is_empty()) {
+                    tree.group(isa, p, theta, &mut more[..p.len()], work);
+                    for (o, m) in o.iter_mut().zip(&more) {
+                        *o += m;
+                    }
+                }
+            }
+        });
+    for (&i, v) in order.iter().zip(&v) {
+        out[i] = *v;
+    }
+}
+
+/// Trees of disjoint parts of one set of segments (the blocks of the wake's rows,
+/// [`crate::wake::Wake::blocks`]), so that a part that did not change between
+/// two steps keeps its tree. Evaluated together ([`evaluate`]).
+#[derive(Debug, Clone, Default)]
+pub struct Forest {
+    trees: Vec<Arc<Tree>>,
+}
+
+impl Forest {
+    pub fn new(trees: Vec<Arc<Tree>>) -> Forest {
+        Forest { trees }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.trees.iter().all(|t| t.is_empty())
+    }
+
+    /// Velocities induced at `points` by the segments of all trees, each within
+    /// the bound of the module doc at opening angle `theta`.
+    pub fn induced_at_angle(&self, points: &[Vec3], theta: f64) -> Vec<Vec3> {
+        let mut out = vec![Vec3::zeros(); points.len()];
+        let trees: Vec<&Tree> = self
+            .trees
+            .iter()
+            .map(|t| &**t)
+            .filter(|t| !t.is_empty())
+            .collect();
+        if !trees.is_empty() {
+            evaluate(&trees, Isa::detect(), points, theta, &mut out);
+        }
+        out
     }
 }
 

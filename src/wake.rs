@@ -34,6 +34,10 @@ pub struct Wake {
     rows: VecDeque<Vec<Vec3>>,
     /// Ring strengths per ring row (between rows k and k+1) and strip.
     gamma: VecDeque<Vec<f64>>,
+    /// Ring rows shed (or laid) so far: ring row k is number `shed - 1 - k`,
+    /// which keys the blocks of [`Wake::blocks`] (0 in states saved before it).
+    #[serde(default)]
+    shed: u64,
 }
 
 impl Wake {
@@ -63,6 +67,7 @@ impl Wake {
             eps,
             rows: VecDeque::new(),
             gamma: VecDeque::new(),
+            shed: 0,
         }
     }
 
@@ -158,6 +163,7 @@ impl Wake {
     pub fn shed(&mut self, row0: Vec<Vec3>, gamma_te: Vec<f64>, max_rows: usize) {
         if !self.rows.is_empty() {
             self.gamma.push_front(gamma_te);
+            self.shed += 1;
         }
         self.rows.push_front(row0);
         if max_rows > 0 {
@@ -223,6 +229,7 @@ impl Wake {
     pub fn lay(&mut self, rows: Vec<Vec<Vec3>>, gamma_te: &[f64]) {
         self.gamma = (1..rows.len()).map(|_| gamma_te.to_vec()).collect();
         self.rows = rows.into();
+        self.shed = self.gamma.len() as u64;
     }
 
     /// Corners `[a_k, b_k, b_k+1, a_k+1]` (earth frame) of the ring of ring row `k`
@@ -293,19 +300,31 @@ impl Wake {
     /// vertex carries the strengths of the strips whose side b it is minus those
     /// whose side a it is.
     pub fn field(&self) -> Field {
+        self.field_of(0..self.gamma.len())
+    }
+
+    /// The segments of [`Wake::field`] that belong to the ring rows `rings`: their
+    /// streamwise edges and the spanwise edges on their back vertex rows (the net
+    /// edge between ring rows k - 1 and k belongs to k - 1, the newer one), in the
+    /// order of [`Wake::field`].
+    fn field_of(&self, rings: std::ops::Range<usize>) -> Field {
         let n_rows = self.gamma.len();
-        let mut out = Field::with_capacity(self.rows.len() * (self.eps.len() + self.n_vertices));
+        let mut out = Field::with_capacity((rings.len() + 1) * (self.eps.len() + self.n_vertices));
+        if self.rows.is_empty() {
+            return out;
+        }
         let mut net = vec![0.0; self.n_vertices];
         let mut eps = vec![0.0f64; self.n_vertices];
-        for (k, row) in self.rows.iter().enumerate() {
-            if k > 0 {
+        for k in rings.start..=rings.end {
+            let row = &self.rows[k];
+            if k > rings.start {
                 for (s, [a, b]) in self.strip_vertices.iter().enumerate() {
                     let here = if k < n_rows { self.gamma[k][s] } else { 0.0 };
                     let ahead = self.gamma[k - 1][s];
                     out.push(&row[*a], &row[*b], here - ahead, self.eps[s]);
                 }
             }
-            if k < n_rows {
+            if k < rings.end {
                 net.iter_mut().for_each(|g| *g = 0.0);
                 eps.iter_mut().for_each(|e| *e = 0.0);
                 for (s, [a, b]) in self.strip_vertices.iter().enumerate() {
@@ -322,5 +341,92 @@ impl Wake {
             }
         }
         out
+    }
+
+    /// [`Wake::field`] in blocks of `rows_per_block` ring rows (0: one block),
+    /// keyed by the number of the block's rows since the first was shed, so a
+    /// block keeps its key, and its segments while the wake does not move (a
+    /// rigid wake without wind), as the wake ages: only the newest block (which
+    /// takes the new row) and the oldest (whose last row is dropped at
+    /// max_wake_rows) change from one step to the next. Together the blocks hold
+    /// the segments of [`Wake::field`].
+    pub fn blocks(&self, rows_per_block: usize) -> Vec<(u64, Field)> {
+        let n = self.gamma.len();
+        if rows_per_block == 0 || n == 0 {
+            return vec![(0, self.field())];
+        }
+        let key = |k: usize| self.shed.saturating_sub(k as u64 + 1) / rows_per_block as u64;
+        let mut out = Vec::new();
+        let mut start = 0;
+        while start < n {
+            let end = (start..n).find(|&k| key(k) != key(start)).unwrap_or(n);
+            out.push((key(start), self.field_of(start..end)));
+            start = end;
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A wake of three strips (four vertices) behind a straight trailing edge,
+    /// `rows` ring rows shed with strengths varying by row and strip, at most 12.
+    fn wake(rows: usize) -> Wake {
+        let te: Vec<(Vec3, Vec3)> = (0..3)
+            .map(|s| {
+                let y = |s: usize| 0.5 * s as f64;
+                (Vec3::new(0.0, y(s), 0.0), Vec3::new(0.0, y(s + 1), 0.0))
+            })
+            .collect();
+        let mut w = Wake::new(&te, vec![0.1; 3]);
+        for n in 0..=rows {
+            let row = te
+                .iter()
+                .map(|(a, _)| *a)
+                .chain(std::iter::once(te[2].1))
+                .collect();
+            let g = (0..3).map(|s| 1.0 + 0.1 * (n + s) as f64).collect();
+            w.shed(row, if n == 0 { Vec::new() } else { g }, 12);
+            // the wake moves back: rows keep their places, new rows arrive
+            for (k, r) in w.rows.iter_mut().enumerate() {
+                for p in r.iter_mut() {
+                    p.x = k as f64 * 0.3;
+                }
+            }
+        }
+        w
+    }
+
+    #[test]
+    fn blocks_hold_the_segments_of_the_field_in_its_order() {
+        for rows in [0, 1, 7, 12, 20] {
+            let w = wake(rows);
+            let whole = w.field();
+            for per_block in [0, 1, 5, 8] {
+                let joined = w
+                    .blocks(per_block)
+                    .into_iter()
+                    .fold(Field::default(), |f, (_, b)| f.chain(&b));
+                assert!(
+                    joined.same_bits(&whole),
+                    "{rows} rows, blocks of {per_block}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn only_the_newest_and_the_oldest_block_change_as_a_still_wake_ages() {
+        let mut w = wake(20);
+        let before = w.blocks(5);
+        let row0 = w.rows[0].clone();
+        w.shed(row0, vec![2.0, 2.5, 3.0], 12);
+        let after = w.blocks(5);
+        let same = |(k, f): &(u64, Field)| before.iter().any(|(k2, f2)| k == k2 && f.same_bits(f2));
+        let changed: Vec<usize> = (0..after.len()).filter(|&i| !same(&after[i])).collect();
+        assert!(after.len() >= 3, "{}", after.len());
+        assert_eq!(changed, vec![0, after.len() - 1]);
     }
 }

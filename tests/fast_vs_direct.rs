@@ -1,7 +1,8 @@
 //! Issue 5: the fast evaluation (vectorised sums, structured wake segments,
-//! treecode for the wake) gives the loads of the straightforward direct sum within
-//! 1e-6 relative, and bit-identical results across thread counts and after a state
-//! round trip.
+//! treecodes for the wake and for the wing at the wake, a rigid wake's block
+//! trees kept between steps) gives the loads of the straightforward direct sum
+//! within 1e-6 relative, and bit-identical results across thread counts and after
+//! a state round trip, with a free and with a rigid wake.
 
 use std::path::Path;
 use uvlm::geometry::Aircraft;
@@ -24,11 +25,12 @@ fn inputs(k: usize, n_controls: usize) -> Inputs {
     i
 }
 
-fn run(evaluation: Evaluation, steps: usize) -> (Simulation, Vec<Loads>) {
+fn run(evaluation: Evaluation, free_wake: bool, steps: usize) -> (Simulation, Vec<Loads>) {
     let l = transport();
     let n = l.controls.len();
     let settings = Settings {
         max_wake_rows: 12,
+        free_wake,
         ..Settings::default()
     };
     let mut sim = Simulation::new(l, settings).unwrap();
@@ -56,21 +58,35 @@ fn relative(a: &Loads, b: &Loads) -> f64 {
 #[test]
 fn fast_loads_equal_the_direct_sum() {
     // free wake, moving controls, rates and sideslip, past max_wake_rows
+    // (the rigid wake's 12 rows are two blocks of trees: the newer takes each
+    // new row, the older loses a row every step)
     let steps = 25;
-    let (_, fast) = run(Evaluation::Fast, steps);
-    let (_, direct) = run(Evaluation::Direct, steps);
-    let worst = fast
-        .iter()
-        .zip(&direct)
-        .map(|(a, b)| relative(a, b))
-        .fold(0.0, f64::max);
-    eprintln!("largest relative loads difference fast vs direct: {worst:.3e}");
-    assert!(worst < 1e-6, "{worst:e}");
+    for free_wake in [true, false] {
+        let (_, fast) = run(Evaluation::Fast, free_wake, steps);
+        let (_, direct) = run(Evaluation::Direct, free_wake, steps);
+        let worst = fast
+            .iter()
+            .zip(&direct)
+            .map(|(a, b)| relative(a, b))
+            .fold(0.0, f64::max);
+        eprintln!(
+            "largest relative loads difference fast vs direct (free wake {free_wake}): {worst:.3e}"
+        );
+        assert!(worst < 1e-6, "free wake {free_wake}: {worst:e}");
+    }
 }
 
 #[test]
 fn fast_path_is_reproducible_across_threads_and_state_restore() {
-    let (sim, _) = run(Evaluation::Fast, 14);
+    // the restored state and the clone built in another pool start without the
+    // rigid wake's kept block trees, the original goes on with them
+    for free_wake in [true, false] {
+        reproducible(free_wake);
+    }
+}
+
+fn reproducible(free_wake: bool) {
+    let (sim, _) = run(Evaluation::Fast, free_wake, 14);
     let n = sim.lattice().controls.len();
     let json = serde_json::to_string(&sim).unwrap();
     let mut restored: Simulation = serde_json::from_str(&json).unwrap();
@@ -88,8 +104,8 @@ fn fast_path_is_reproducible_across_threads_and_state_restore() {
             .build()
             .unwrap()
             .install(|| single.step(0.01).unwrap());
-        assert_eq!(a, b, "state restore, step {k}");
-        assert_eq!(a, c, "one thread, step {k}");
+        assert_eq!(a, b, "state restore, step {k}, free wake {free_wake}");
+        assert_eq!(a, c, "one thread, step {k}, free wake {free_wake}");
     }
 }
 
