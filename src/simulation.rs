@@ -356,6 +356,15 @@ const WAKE_BLOWUP: f64 = 50.0;
 /// them only through the wake geometry, one step's error times dt.
 const THETA_INWASH: f64 = 0.12;
 const THETA_CONVECTION: f64 = 0.3;
+/// Beyond one span from the aircraft the convection's opening angle grows as
+/// THETA_CONVECTION (r / b)^(2/5), up to this. A wake vertex at distance r moved
+/// by a small error d changes the velocity on the wing by about G d / r^2, and
+/// the truncation bound grows like theta^5 ~ r^2, so the far wake's errors reach
+/// the loads no more than the near wake's. Measured on the transport (case 2 of
+/// `make bench`, 51 rows): wake self-induction 6.4 -> 3.9 ms per step, loads
+/// against the direct sum unchanged (over the first 40 steps at most 1.05e-7
+/// either way; 7.6e-8 -> 7.9e-8 in tests/fast_vs_direct.rs).
+const THETA_CONVECTION_MAX: f64 = 0.6;
 /// Opening angle of the wing's treecode at the wake vertices (with its core,
 /// [`Tree::with_core`]). The wing's field dominates the near wake's motion, so
 /// it needs more than the wake's own: measured on the transport (case 2 of
@@ -1261,7 +1270,16 @@ impl Simulation {
         }
         let wake = self.wake_sources(THETA_CONVECTION);
         let vwing = self.wing_at_wake(&points);
-        let vwake = wake.induced(&points, self.settings.k_wake);
+        let vwake = match &wake {
+            Sources::Forest(forest, theta) => forest.induced_growing(
+                &points,
+                *theta,
+                &self.placement.r0,
+                self.lattice.reference.span,
+                THETA_CONVECTION_MAX,
+            ),
+            _ => wake.induced(&points, self.settings.k_wake),
+        };
         let limit = WAKE_BLOWUP * flight.airspeed;
         let mut out = Vec::with_capacity(points.len());
         for (a, b) in vwing.iter().zip(&vwake) {

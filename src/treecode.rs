@@ -595,7 +595,7 @@ impl Tree {
     /// caller's list: a smaller group ball opens fewer nodes. The order depends
     /// only on the points (ties by index), not on the thread count.
     fn induced_on(&self, isa: Isa, points: &[Vec3], theta: f64, out: &mut [Vec3]) {
-        evaluate(&[self], isa, points, theta, out);
+        evaluate(&[self], isa, points, &|_| theta, out);
     }
 
     /// [`Tree::group_body`] on the path `isa` (supported: asserted by
@@ -691,8 +691,15 @@ impl Tree {
 /// The velocities of the segments of all `trees` at `points` into `out`, on the
 /// path `isa` (which must be supported). The targets are grouped in Morton order
 /// ([`Tree::induced_on`]); each group runs the traversal of every tree in turn and
-/// sums their velocities in the order of `trees`.
-fn evaluate(trees: &[&Tree], isa: Isa, points: &[Vec3], theta: f64, out: &mut [Vec3]) {
+/// sums their velocities in the order of `trees`; `angle` gives the opening
+/// angle of a group from its first point.
+fn evaluate(
+    trees: &[&Tree],
+    isa: Isa,
+    points: &[Vec3],
+    angle: &(dyn Fn(&Vec3) -> f64 + Sync),
+    out: &mut [Vec3],
+) {
     assert!(isa.supported());
     let order = morton_order(points);
     let sorted: Vec<Vec3> = order.iter().map(|&i| points[i]).collect();
@@ -705,6 +712,7 @@ fn evaluate(trees: &[&Tree], isa: Isa, points: &[Vec3], theta: f64, out: &mut [V
                 let Some((first, rest)) = trees.split_first() else {
                     continue;
                 };
+                let theta = angle(&p[0]);
                 first.group(isa, p, theta, o, work);
                 for tree in rest.iter().filter(|t| !t.is_empty()) {
                     tree.group(isa, p, theta, &mut more[..p.len()], work);
@@ -747,7 +755,35 @@ impl Forest {
             .filter(|t| !t.is_empty())
             .collect();
         if !trees.is_empty() {
-            evaluate(&trees, Isa::detect(), points, theta, &mut out);
+            evaluate(&trees, Isa::detect(), points, &|_| theta, &mut out);
+        }
+        out
+    }
+
+    /// [`Forest::induced_at_angle`] with an opening angle that grows with the
+    /// distance r of the targets from `center`: theta (r / r0)^(2/5) beyond r0,
+    /// at most `theta_max`.
+    pub fn induced_growing(
+        &self,
+        points: &[Vec3],
+        theta: f64,
+        center: &Vec3,
+        r0: f64,
+        theta_max: f64,
+    ) -> Vec<Vec3> {
+        let mut out = vec![Vec3::zeros(); points.len()];
+        let trees: Vec<&Tree> = self
+            .trees
+            .iter()
+            .map(|t| &**t)
+            .filter(|t| !t.is_empty())
+            .collect();
+        let angle = |p: &Vec3| {
+            let r = (p - center).norm() / r0;
+            (theta * r.max(1.0).powf(0.4)).min(theta_max)
+        };
+        if !trees.is_empty() {
+            evaluate(&trees, Isa::detect(), points, &angle, &mut out);
         }
         out
     }
@@ -1024,6 +1060,43 @@ mod tests {
             "{e1:e} {e2:e} {e3:e}"
         );
         assert!(e1 < 1e-6 * scale && e3 < 1e-2 * scale, "{e1:e} {e3:e}");
+    }
+
+    /// The growing opening angle is the fixed one for target groups within r0 of
+    /// the centre, and beyond it stays within the bound of its larger angle.
+    #[test]
+    fn growing_angle_is_the_fixed_one_near_the_centre() {
+        let field = sheet(60, 40);
+        let forest = Forest::new(vec![Arc::new(Tree::new(field.clone(), 0.3))]);
+        let center = Vec3::new(0.0, 0.0, 0.0);
+        let points: Vec<Vec3> = (0..400)
+            .map(|i| Vec3::new(-0.5 + 0.02 * i as f64, -0.9 + 0.0045 * i as f64, 0.05))
+            .collect();
+        let fixed = forest.induced_at_angle(&points, 0.3);
+        let growing = forest.induced_growing(&points, 0.3, &center, 1.0, 0.6);
+        let direct = field.induced(&points, 0.0);
+        let at_06 = forest.induced_at_angle(&points, 0.6);
+        let err = |a: &Vec3, b: &Vec3| (a - b).norm();
+        // (a group of LANES consecutive points in Morton order spans well under
+        // 0.2 here, so a point within 0.8 has its whole group within r0)
+        assert!(points.iter().filter(|p| p.norm() < 0.8).count() > 20);
+        assert!(points.iter().filter(|p| p.norm() > 1.5).count() > 20);
+        for (i, p) in points.iter().enumerate() {
+            if p.norm() < 0.8 {
+                assert!(err(&growing[i], &fixed[i]) == 0.0, "point {i}");
+            }
+        }
+        let worst = |v: &[Vec3]| {
+            v.iter()
+                .zip(&direct)
+                .map(|(a, b)| err(a, b))
+                .fold(0.0, f64::max)
+        };
+        let (e_fixed, e_growing, e_06) = (worst(&fixed), worst(&growing), worst(&at_06));
+        eprintln!(
+            "max error: fixed 0.3 {e_fixed:.2e}, growing {e_growing:.2e}, fixed 0.6 {e_06:.2e}"
+        );
+        assert!(e_growing <= e_06 && e_growing > 0.0);
     }
 
     /// The vectorised paths (AVX-512 intrinsics, AVX2 and portable builds)
