@@ -371,6 +371,11 @@ const THETA_CONVECTION_MAX: f64 = 0.6;
 /// `make bench`), theta 0.2 gives 7.7e-6 of the peak velocity and loads within
 /// 8e-9 of the direct sum, 0.3 gives 1.2e-3 and loads 2.2e-6 off.
 const THETA_WING_AT_WAKE: f64 = 0.2;
+/// ... growing beyond one span like the convection's (THETA_CONVECTION_MAX),
+/// up to this: the wing's part of the wake motion 2.05 -> 1.42 ms per step, loads
+/// over the first 40 steps of case 2 at most 1.14e-7 from the direct sum
+/// (1.05e-7 without the growth).
+const THETA_WING_AT_WAKE_MAX: f64 = 0.3;
 /// Ring rows per block of a rigid wake's treecodes ([`Wake::blocks`]): per step
 /// the newest and the oldest block are rebuilt, the others kept.
 const WAKE_BLOCK_ROWS: usize = 8;
@@ -1244,14 +1249,22 @@ impl Simulation {
     /// Velocity (earth frame) induced at the wake's `points` by the wing and the
     /// wake's attached row, both with the wing core k_wing (the attached row by the
     /// rule of the wing segments it cancels). The fast evaluation puts them in one
-    /// treecode with that core ([`Tree::with_core`]).
+    /// treecode with that core ([`Tree::with_core`]), its opening angle growing
+    /// with the distance from the aircraft like the wake's own.
     fn wing_at_wake(&self, points: &[Vec3]) -> Vec<Vec3> {
         let k = self.settings.k_wing;
         let wing = self.wing_sources(|p| self.placement.to_earth(p));
         match (&self.evaluation, wing) {
             (Evaluation::Fast, Sources::Fast(wing)) => {
                 let attached = Field::from_segments(&self.wake.attached(), |p| *p);
-                Tree::with_core(wing.chain(&attached), THETA_WING_AT_WAKE, k).induced(points)
+                let tree = Tree::with_core(wing.chain(&attached), THETA_WING_AT_WAKE, k);
+                Forest::new(vec![Arc::new(tree)]).induced_growing(
+                    points,
+                    THETA_WING_AT_WAKE,
+                    &self.placement.r0,
+                    self.lattice.reference.span,
+                    THETA_WING_AT_WAKE_MAX,
+                )
             }
             (_, wing) => {
                 let attached = self.attached_sources().induced(points, k);
