@@ -116,8 +116,10 @@ fn reproducible(free_wake: bool) {
 /// points from a precomputed influence plus a direct sum over the moved part. The
 /// reference is the plain path: rings, matrix and LU rebuilt from scratch at every
 /// control move and direct sums everywhere. With a cored wake (k_wake > 0, no
-/// treecode: the wake sums of both paths differ by rounding only) the loads must
-/// agree within 1e-9 relative: for tiny deflection changes (1e-7 rad a step), for a
+/// wake treecode: the wake sums of both paths differ by rounding only; what is
+/// left is the wing's treecode at the wake vertices, about 2e-9 here, while the
+/// control-move updates alone agree to 1e-12) the loads must agree within 1e-8
+/// relative: for tiny deflection changes (1e-7 rad a step), for a
 /// jump of the aileron from 0 to 20 deg (which refactors the matrix), and for every
 /// control moving every step, with sideslip, rates and a free wake. A state
 /// restored right after the jump continues bit-identically (its caches are rebuilt
@@ -187,5 +189,5 @@ fn control_moves_give_the_loads_of_a_full_rebuild() {
             restored = Some(serde_json::from_str(&json).unwrap());
         }
     }
-    assert!(worst < 1e-9, "{worst:e}");
+    assert!(worst < 1e-8, "{worst:e}");
 }
