@@ -924,10 +924,12 @@ unsafe fn expansion_avx512(
         _mm512_setzero_pd(),
         _mm512_setzero_pd(),
     );
-    for q in 1..NC {
-        let [m0, m1, m2] = MINUS1[q];
-        let [n0, n1, n2] = MINUS2[q];
-        let (f1, f2) = FACTORS[q];
+    // unrolled (seq!): the table look-ups become constants
+    const _: () = assert!(NC == 56, "the unrolled recurrence is written for P = 4");
+    seq_macro::seq!(Q in 1..56 {
+        let [m0, m1, m2] = const { MINUS1[Q] };
+        let [n0, n1, n2] = const { MINUS2[Q] };
+        let (f1, f2) = const { FACTORS[Q] };
         let s1 = _mm512_fmadd_pd(
             dz,
             get(&a, m2),
@@ -942,12 +944,12 @@ unsafe fn expansion_avx512(
             ),
             inv_r2,
         );
-        a[q].write(aq);
-        let [w0, w1, w2] = far[q];
+        a[Q].write(aq);
+        let [w0, w1, w2] = far[Q];
         ux = _mm512_fmadd_pd(aq, _mm512_set1_pd(w0), ux);
         uy = _mm512_fmadd_pd(aq, _mm512_set1_pd(w1), uy);
         uz = _mm512_fmadd_pd(aq, _mm512_set1_pd(w2), uz);
-    }
+    });
     let mut u = [[0.0; LANES]; 3];
     // SAFETY: each row of `u` holds LANES = 8 f64, exactly one 512-bit store.
     unsafe {
