@@ -747,17 +747,7 @@ impl Forest {
     /// Velocities induced at `points` by the segments of all trees, each within
     /// the bound of the module doc at opening angle `theta`.
     pub fn induced_at_angle(&self, points: &[Vec3], theta: f64) -> Vec<Vec3> {
-        let mut out = vec![Vec3::zeros(); points.len()];
-        let trees: Vec<&Tree> = self
-            .trees
-            .iter()
-            .map(|t| &**t)
-            .filter(|t| !t.is_empty())
-            .collect();
-        if !trees.is_empty() {
-            evaluate(&trees, Isa::detect(), points, &|_| theta, &mut out);
-        }
-        out
+        self.induced_with(points, &|_| theta)
     }
 
     /// [`Forest::induced_at_angle`] with an opening angle that grows with the
@@ -771,6 +761,15 @@ impl Forest {
         r0: f64,
         theta_max: f64,
     ) -> Vec<Vec3> {
+        self.induced_with(points, &|p: &Vec3| {
+            let r = (p - center).norm() / r0;
+            (theta * r.max(1.0).powf(0.4)).min(theta_max)
+        })
+    }
+
+    /// The velocities with the opening angle `angle` gives a target group
+    /// ([`evaluate`]).
+    fn induced_with(&self, points: &[Vec3], angle: &(dyn Fn(&Vec3) -> f64 + Sync)) -> Vec<Vec3> {
         let mut out = vec![Vec3::zeros(); points.len()];
         let trees: Vec<&Tree> = self
             .trees
@@ -778,12 +777,8 @@ impl Forest {
             .map(|t| &**t)
             .filter(|t| !t.is_empty())
             .collect();
-        let angle = |p: &Vec3| {
-            let r = (p - center).norm() / r0;
-            (theta * r.max(1.0).powf(0.4)).min(theta_max)
-        };
         if !trees.is_empty() {
-            evaluate(&trees, Isa::detect(), points, &angle, &mut out);
+            evaluate(&trees, Isa::detect(), points, angle, &mut out);
         }
         out
     }
