@@ -7,7 +7,8 @@
 //! `mallinfo2`, all arenas, the FMU's allocations included; exact, so a leak of a few
 //! bytes per step shows) and the resident set size (what the master sees; includes
 //! allocator slack). `UVLM_SOAK_STEPS` sets the number of doSteps: `make test` runs a
-//! short soak (the default, 300 steps), `make soak` the full 100 000 of the issue.
+//! short soak (the default, 300 steps), `make soak` the full 100 000 of the issue;
+//! first with the free wake, then with the rigid one.
 //! Alone in its test binary, so that the memory measured is this run's.
 //!
 //! glibc's per-thread caches (tcache) keep freed chunks that `mallinfo2` still
@@ -64,10 +65,19 @@ fn long_run_keeps_memory_flat_and_outputs_finite() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(300);
+    // the free wake, then the rigid one (whose block trees are kept between steps
+    // and rebuilt while the gusts move the wake)
+    for free_wake in [true, false] {
+        soak(steps, free_wake);
+    }
+}
+
+fn soak(steps: usize, free_wake: bool) {
     let fmu = transport();
     let s = Slave::new(fmu);
     let rows = 12;
     assert_eq!(s.set_integer("max_wake_rows", rows), FMI2_OK);
+    assert_eq!(s.set_boolean("free_wake", free_wake), FMI2_OK);
     let u = 40.0;
     s.initialise(&[("u", u), ("w", u * 3f64.to_radians().tan())]);
     let h = fmu.model.step_size;
@@ -125,7 +135,7 @@ fn long_run_keeps_memory_flat_and_outputs_finite() {
     let secs = started.elapsed().as_secs_f64();
     let mb = |b: u64| b as f64 / (1024.0 * 1024.0);
     println!(
-        "{steps} steps in {secs:.1} s ({:.2} ms/step); heap in use after warm-up {:.3} MB, peak later {:.3} MB, at the end {:.3} MB; RSS after warm-up {:.1} MB, peak later {:.1} MB, at the end {:.1} MB",
+        "free wake {free_wake}: {steps} steps in {secs:.1} s ({:.2} ms/step); heap in use after warm-up {:.3} MB, peak later {:.3} MB, at the end {:.3} MB; RSS after warm-up {:.1} MB, peak later {:.1} MB, at the end {:.1} MB",
         1e3 * secs / steps as f64,
         mb(heap_baseline),
         mb(heap_peak),
