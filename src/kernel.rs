@@ -382,19 +382,33 @@ impl Field {
         out
     }
 
+    /// Every per-segment column, in one fixed order (what [`Field::chain`],
+    /// [`Field::same_bits`] and [`Field::permuted`] go through).
+    fn columns(&self) -> [&Vec<f64>; 9] {
+        [
+            &self.ax, &self.ay, &self.az, &self.bx, &self.by, &self.bz, &self.g, &self.len,
+            &self.eps,
+        ]
+    }
+
+    /// [`Field::columns`], writable.
+    fn columns_mut(&mut self) -> [&mut Vec<f64>; 9] {
+        [
+            &mut self.ax,
+            &mut self.ay,
+            &mut self.az,
+            &mut self.bx,
+            &mut self.by,
+            &mut self.bz,
+            &mut self.g,
+            &mut self.len,
+            &mut self.eps,
+        ]
+    }
+
     /// The segments of `self` followed by those of `other`.
     pub fn chain(mut self, other: &Field) -> Field {
-        for (v, w) in [
-            (&mut self.ax, &other.ax),
-            (&mut self.ay, &other.ay),
-            (&mut self.az, &other.az),
-            (&mut self.bx, &other.bx),
-            (&mut self.by, &other.by),
-            (&mut self.bz, &other.bz),
-            (&mut self.g, &other.g),
-            (&mut self.len, &other.len),
-            (&mut self.eps, &other.eps),
-        ] {
+        for (v, w) in self.columns_mut().into_iter().zip(other.columns()) {
             v.extend_from_slice(w);
         }
         self.shared = None;
@@ -426,18 +440,9 @@ impl Field {
     /// Whether `other` holds the same segments bit for bit (so that anything
     /// computed from one holds for the other exactly, signed zeros included).
     pub fn same_bits(&self, other: &Field) -> bool {
-        let same = |a: &[f64], b: &[f64]| {
+        self.columns().iter().zip(other.columns()).all(|(a, b)| {
             a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
-        };
-        same(&self.ax, &other.ax)
-            && same(&self.ay, &other.ay)
-            && same(&self.az, &other.az)
-            && same(&self.bx, &other.bx)
-            && same(&self.by, &other.by)
-            && same(&self.bz, &other.bz)
-            && same(&self.g, &other.g)
-            && same(&self.len, &other.len)
-            && same(&self.eps, &other.eps)
+        })
     }
 
     pub(crate) fn a(&self, j: usize) -> Vec3 {
@@ -469,19 +474,11 @@ impl Field {
 
     /// The segments in the order `order` (a permutation of 0..len).
     pub(crate) fn permuted(&self, order: &[usize]) -> Field {
-        let p = |v: &Vec<f64>| order.iter().map(|&j| v[j]).collect();
-        Field {
-            ax: p(&self.ax),
-            ay: p(&self.ay),
-            az: p(&self.az),
-            bx: p(&self.bx),
-            by: p(&self.by),
-            bz: p(&self.bz),
-            g: p(&self.g),
-            len: p(&self.len),
-            eps: p(&self.eps),
-            shared: None,
+        let mut out = Field::default();
+        for (o, v) in out.columns_mut().into_iter().zip(self.columns()) {
+            *o = order.iter().map(|&j| v[j]).collect();
         }
+        out
     }
 
     pub fn is_empty(&self) -> bool {

@@ -759,7 +759,9 @@ impl Simulation {
         // 1. convect the wake with the velocities at t_n
         let clock = Instant::now();
         if !self.wake.is_empty() {
-            self.refresh_wake_forest();
+            if self.settings.free_wake {
+                self.refresh_wake_forest();
+            }
             let v = self.wake_velocities(&flight)?;
             self.wake.convect(&v, dt);
         }

@@ -572,19 +572,14 @@ impl Tree {
         self.field.is_empty()
     }
 
-    /// Velocities induced at `points` (no core), within the bound of the module doc.
+    /// Velocities induced at `points` at the tree's opening angle, within the
+    /// bound of the module doc (several trees, or other angles: [`Forest`]).
     pub fn induced(&self, points: &[Vec3]) -> Vec<Vec3> {
-        self.induced_at_angle(points, self.theta)
-    }
-
-    /// [`Tree::induced`] with the opening angle `theta` instead of the tree's own
-    /// (the moments do not depend on it), so one tree serves both accuracies.
-    pub fn induced_at_angle(&self, points: &[Vec3], theta: f64) -> Vec<Vec3> {
         let mut out = vec![Vec3::zeros(); points.len()];
         if self.is_empty() {
             return out;
         }
-        self.induced_on(Isa::detect(), points, theta, &mut out);
+        self.induced_on(Isa::detect(), points, self.theta, &mut out);
         out
     }
 
@@ -688,11 +683,11 @@ impl Tree {
     }
 }
 
-/// The velocities of the segments of all `trees` at `points` into `out`, on the
-/// path `isa` (which must be supported). The targets are grouped in Morton order
-/// ([`Tree::induced_on`]); each group runs the traversal of every tree in turn and
-/// sums their velocities in the order of `trees`; `angle` gives the opening
-/// angle of a group from its first point.
+/// The velocities of the segments of all `trees` (at least one, none empty) at
+/// `points` into `out`, on the path `isa` (which must be supported). The targets
+/// are grouped in Morton order ([`Tree::induced_on`]); each group runs the
+/// traversal of every tree in turn and sums their velocities in the order of
+/// `trees`; `angle` gives the opening angle of a group from its first point.
 fn evaluate(
     trees: &[&Tree],
     isa: Isa,
@@ -701,6 +696,10 @@ fn evaluate(
     out: &mut [Vec3],
 ) {
     assert!(isa.supported());
+    assert!(trees.iter().all(|t| !t.is_empty()));
+    let Some((first, rest)) = trees.split_first() else {
+        panic!("no tree to evaluate");
+    };
     let order = morton_order(points);
     let sorted: Vec<Vec3> = order.iter().map(|&i| points[i]).collect();
     let mut v = vec![Vec3::zeros(); points.len()];
@@ -709,12 +708,9 @@ fn evaluate(
         .for_each_init(Work::default, |work, (o, p)| {
             let mut more = [Vec3::zeros(); LANES];
             for (o, p) in o.chunks_mut(LANES).zip(p.chunks(LANES)) {
-                let Some((first, rest)) = trees.split_first() else {
-                    continue;
-                };
                 let theta = angle(&p[0]);
                 first.group(isa, p, theta, o, work);
-                for tree in rest.iter().filter(|t| !t.is_empty()) {
+                for tree in rest {
                     tree.group(isa, p, theta, &mut more[..p.len()], work);
                     for (o, m) in o.iter_mut().zip(&more) {
                         *o += m;
