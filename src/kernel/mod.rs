@@ -561,8 +561,8 @@ impl Field {
                 // SAFETY: the processor supports AVX-512F (asserted just above).
                 unsafe {
                     match core {
-                        Some(c) => self.lanes_avx512::<false>(px, py, pz, c, range),
-                        None => self.lanes_avx512::<true>(px, py, pz, &[], range),
+                        Some(c) => self.lanes_avx512::<CORED>(px, py, pz, c, range),
+                        None => self.lanes_avx512::<PLAIN>(px, py, pz, &[], range),
                     }
                 }
             }
@@ -661,7 +661,7 @@ impl Field {
     /// bitwise; the rest is well-conditioned.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f")]
-    unsafe fn lanes_avx512<const NO_CORE: bool>(
+    unsafe fn lanes_avx512<const LAW: u8>(
         &self,
         px: &[f64; LANES],
         py: &[f64; LANES],
@@ -673,9 +673,9 @@ impl Field {
         let mut u = Sum512::new();
         for j in range {
             let (a, b) = (self.a(j), self.b(j));
-            let c = if NO_CORE { 0.0 } else { core[j] };
+            let c = if LAW == PLAIN { 0.0 } else { core[j] };
             // SAFETY: this function runs only where the processor has AVX-512F.
-            unsafe { u.add::<NO_CORE>(&p.rel(&a), &p.rel(&b), self, j, c) };
+            unsafe { u.add::<LAW>(&p.rel(&a), &p.rel(&b), self, j, (c, 0.0)) };
         }
         u.finish()
     }
@@ -705,8 +705,17 @@ impl Field {
             // SAFETY: the processor supports AVX-512F (asserted just above).
             return unsafe {
                 match core {
-                    Some(c) => self.lanes_shared_avx512::<false>(p, c, range, verts, ends, scratch),
-                    None => self.lanes_shared_avx512::<true>(p, &[], range, verts, ends, scratch),
+                    Some(c) => {
+                        self.lanes_shared_avx512::<CORED>(p, (c, &[]), range, verts, ends, scratch)
+                    }
+                    None => self.lanes_shared_avx512::<PLAIN>(
+                        p,
+                        (&[], &[]),
+                        range,
+                        verts,
+                        ends,
+                        scratch,
+                    ),
                 }
             };
         }
@@ -714,12 +723,48 @@ impl Field {
         self.lanes_on(isa, p.0, p.1, p.2, core, range)
     }
 
+    /// [`Field::lanes_shared`] with the encounter core of 3.3.6, 2 q(c) - q(c2)
+    /// of Eq. 3.25 with the core terms `core` (k eps len) and `core2` (2 k eps
+    /// len) per segment: on the AVX-512 path in one pass (the two laws share all
+    /// but the denominator), elsewhere as two sums.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn lanes_shared_encounter(
+        &self,
+        isa: Isa,
+        p: (&[f64; LANES], &[f64; LANES], &[f64; LANES]),
+        (core, core2): (&[f64], &[f64]),
+        range: std::ops::Range<usize>,
+        verts: &[Vec3],
+        ends: &[[u32; 2]],
+        scratch: &mut Scratch,
+    ) -> [[f64; LANES]; 3] {
+        assert!(range.end <= self.len() && ends.len() == range.len());
+        assert!(core.len() >= range.end && core2.len() >= range.end);
+        #[cfg(target_arch = "x86_64")]
+        if isa == Isa::Avx512 {
+            assert!(isa.supported());
+            // SAFETY: the processor supports AVX-512F (asserted just above).
+            return unsafe {
+                self.lanes_shared_avx512::<ENCOUNTER>(p, (core, core2), range, verts, ends, scratch)
+            };
+        }
+        let _ = (verts, scratch);
+        let mut v = self.lanes_on(isa, p.0, p.1, p.2, Some(core), range.clone());
+        let v2 = self.lanes_on(isa, p.0, p.1, p.2, Some(core2), range);
+        for (v, v2) in v.iter_mut().zip(&v2) {
+            for (a, b) in v.iter_mut().zip(v2) {
+                *a = 2.0 * *a - b;
+            }
+        }
+        v
+    }
+
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f")]
-    unsafe fn lanes_shared_avx512<const NO_CORE: bool>(
+    unsafe fn lanes_shared_avx512<const LAW: u8>(
         &self,
         (px, py, pz): (&[f64; LANES], &[f64; LANES], &[f64; LANES]),
-        core: &[f64],
+        (core, core2): (&[f64], &[f64]),
         range: std::ops::Range<usize>,
         verts: &[Vec3],
         ends: &[[u32; 2]],
@@ -735,13 +780,26 @@ impl Field {
         }
         let mut u = Sum512::new();
         for (j, [a, b]) in range.zip(ends) {
-            let c = if NO_CORE { 0.0 } else { core[j] };
+            let c = match LAW {
+                PLAIN => (0.0, 0.0),
+                CORED => (core[j], 0.0),
+                _ => (core[j], core2[j]),
+            };
             // SAFETY: this function runs only where the processor has AVX-512F.
-            unsafe { u.add::<NO_CORE>(&rel[*a as usize], &rel[*b as usize], self, j, c) };
+            unsafe { u.add::<LAW>(&rel[*a as usize], &rel[*b as usize], self, j, c) };
         }
         u.finish()
     }
 }
+
+/// The laws of the AVX-512 sums (their const parameter): the plain law (Eq.
+/// 3.24), the cored one (Eq. 3.25) and the encounter core 2 q(c) - q(c2) (3.3.6).
+#[cfg(target_arch = "x86_64")]
+const PLAIN: u8 = 0;
+#[cfg(target_arch = "x86_64")]
+const CORED: u8 = 1;
+#[cfg(target_arch = "x86_64")]
+const ENCOUNTER: u8 = 2;
 
 /// Per-thread scratch space of [`Field::lanes_shared`].
 #[derive(Debug, Default)]
@@ -816,20 +874,21 @@ impl Sum512 {
         Sum512([_mm512_setzero_pd(); 3])
     }
 
-    /// Adds segment j of `f` (core length `core` = k eps len unless NO_CORE),
-    /// `r1`, `r2` its end points seen from the targets. Always inlined into the
+    /// Adds segment j of `f` by the law `LAW` with the core terms `core` (k eps
+    /// len; unused by PLAIN) and, for ENCOUNTER, `core2` (2 k eps len), `r1`,
+    /// `r2` its end points seen from the targets. Always inlined into the
     /// AVX-512 loops (a call would pass the registers through memory).
     ///
     /// # Safety
     /// The processor must support AVX-512F.
     #[inline(always)]
-    unsafe fn add<const NO_CORE: bool>(
+    unsafe fn add<const LAW: u8>(
         &mut self,
         r1: &Rel512,
         r2: &Rel512,
         f: &Field,
         j: usize,
-        core: f64,
+        (core, core2): (f64, f64),
     ) {
         use std::arch::x86_64::*;
         let len = f.len[j];
@@ -856,13 +915,22 @@ impl Sum512 {
         // then negates t exactly, as in the portable code, so a shared edge of two
         // rings cancels like the merged segment
         let t = _mm512_sub_pd(_mm512_mul_pd(t1, r1.inv), _mm512_mul_pd(t2, r2.inv));
-        let d = if NO_CORE {
-            c2
+        let inv = if LAW == PLAIN {
+            rcp_nr(c2)
         } else {
-            let cn = _mm512_add_pd(_mm512_mul_pd(c2, rsqrt_nr(c2)), _mm512_set1_pd(core));
-            _mm512_mul_pd(cn, cn)
+            let cn = _mm512_mul_pd(c2, rsqrt_nr(c2));
+            let d = _mm512_add_pd(cn, _mm512_set1_pd(core));
+            let inv = rcp_nr(_mm512_mul_pd(d, d));
+            if LAW == ENCOUNTER {
+                // 2 / (cn + c)^2 - 1 / (cn + c2)^2: both cores from one geometry
+                let d2 = _mm512_add_pd(cn, _mm512_set1_pd(core2));
+                let inv2 = rcp_nr(_mm512_mul_pd(d2, d2));
+                _mm512_fmsub_pd(_mm512_set1_pd(2.0), inv, inv2)
+            } else {
+                inv
+            }
         };
-        let s = _mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(f.g[j]), t), rcp_nr(d));
+        let s = _mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(f.g[j]), t), inv);
         // invalid lanes (cut-off; their estimates may be inf or NaN) add nothing
         let s = _mm512_maskz_mov_pd(valid, s);
         let u = &mut self.0;

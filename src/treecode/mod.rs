@@ -265,6 +265,33 @@ fn far_vectors(m: &[[f64; 3]; NM]) -> [[f64; 3]; NC] {
     far
 }
 
+/// The law of a tree's cored segments where they are summed directly, and with
+/// it the core clause of the acceptance test (module doc).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Law {
+    /// q(k eps) of Eq. 3.25: it differs from the plain law at first order in
+    /// k eps / d.
+    Core,
+    /// 2 q(k eps) - q(2 k eps): at second order.
+    Encounter,
+}
+
+/// The factor lambda of the encounter clause R - rho >= lambda (k eps)_max,
+/// chosen by measurement against the loads budget (module doc): the loads'
+/// difference from the direct sum falls like 1 / lambda^2.
+const ENCOUNTER_REACH: f64 = 150.0;
+
+impl Law {
+    /// The factor lambda of the core clause R - rho >= lambda (k eps)_max at
+    /// opening angle `theta` (module doc).
+    fn reach(self, theta: f64) -> f64 {
+        match self {
+            Law::Core => 2.0 * (1.0 - theta) / ((P + 2) as f64 * theta.powi(P as i32 + 1)),
+            Law::Encounter => ENCOUNTER_REACH,
+        }
+    }
+}
+
 #[derive(Debug, Clone)]
 struct Node {
     start: usize,
@@ -287,9 +314,13 @@ pub struct Tree {
     theta: f64,
     /// Core factor of the segments (their cores are k eps; 0: none).
     k: f64,
-    /// Per segment (in tree order) its core term k eps L of the kernel, empty
-    /// without core.
+    /// The law of the cored segments near by: the plain core q(k eps) (Eq. 3.25)
+    /// or the encounter core 2 q(k eps) - q(2 k eps) ([`Tree::with_encounter_core`]).
+    law: Law,
+    /// Per segment (in tree order) its core term k eps L of the kernel, and
+    /// with the encounter core that of 2 k eps (`core2`), empty without core.
     core: Vec<f64>,
+    core2: Vec<f64>,
     /// Per node: the moments M^k (x, y, z components) for |k| <= P about its centre.
     moments: Vec<[[f64; 3]; NM]>,
     /// The distinct end points of each leaf's segments (bitwise), leaf by leaf
@@ -313,6 +344,20 @@ impl Tree {
     /// 3.25), summed with them where near; far clusters go by the expansion of
     /// the law without core, within the bound of the module doc.
     pub fn with_core(field: Field, theta: f64, k: f64) -> Tree {
+        Tree::build(field, theta, k, Law::Core)
+    }
+
+    /// The tree of `field` whose segments take the encounter core 2 q(k eps) -
+    /// q(2 k eps) of 3.3.6 (built from Eq. 3.25, [`crate::solver::sources`]'s
+    /// `Surfaces::encounter_core`), both cores in one tree: near leaves are
+    /// summed with the combination, far clusters go by one expansion of the law
+    /// without core, which the combination approaches at second order (module
+    /// doc: the encounter clause).
+    pub fn with_encounter_core(field: Field, theta: f64, k: f64) -> Tree {
+        Tree::build(field, theta, k, Law::Encounter)
+    }
+
+    fn build(field: Field, theta: f64, k: f64, law: Law) -> Tree {
         let n = field.len();
         let mut order: Vec<usize> = (0..n).collect();
         let mid: Vec<Vec3> = (0..n).map(|j| (field.a(j) + field.b(j)) * 0.5).collect();
@@ -321,7 +366,9 @@ impl Tree {
             nodes: Vec::new(),
             theta,
             k,
+            law,
             core: Vec::new(),
+            core2: Vec::new(),
             moments: Vec::new(),
             verts: Vec::new(),
             ends: Vec::new(),
@@ -335,6 +382,9 @@ impl Tree {
             tree.index_leaves();
             if k != 0.0 {
                 tree.core = tree.field.cores(k);
+                if law == Law::Encounter {
+                    tree.core2 = tree.field.cores(2.0 * k);
+                }
             }
         }
         tree
@@ -633,8 +683,7 @@ impl Tree {
         }
         let gc = (lo + hi) * 0.5;
         let gr = p.iter().map(|q| (q - gc).norm()).fold(0.0, f64::max);
-        // the core clause of the acceptance test (module doc)
-        let core_reach = 2.0 * (1.0 - theta) / ((P + 2) as f64 * theta.powi(P as i32 + 1));
+        let core_reach = self.law.reach(theta);
         let core = (!self.core.is_empty()).then_some(&self.core[..]);
         let mut acc = [[0.0; LANES]; 3];
         let stack = &mut work.stack;
@@ -661,15 +710,19 @@ impl Tree {
                 stack.push(l);
                 continue;
             } else {
-                self.field.lanes_shared(
-                    isa,
-                    (&px, &py, &pz),
-                    core,
-                    node.start..node.end,
-                    &self.verts[node.verts.clone()],
-                    &self.ends[node.start..node.end],
-                    &mut work.scratch,
-                )
+                let (p, range) = ((&px, &py, &pz), node.start..node.end);
+                let (verts, ends) = (&self.verts[node.verts.clone()], &self.ends[range.clone()]);
+                let scratch = &mut work.scratch;
+                match core {
+                    Some(c) if self.law == Law::Encounter => {
+                        let cores = (c, &self.core2[..]);
+                        let f = &self.field;
+                        f.lanes_shared_encounter(isa, p, cores, range, verts, ends, scratch)
+                    }
+                    _ => self
+                        .field
+                        .lanes_shared(isa, p, core, range, verts, ends, scratch),
+                }
             };
             for i in 0..3 {
                 for l in 0..LANES {
@@ -1055,6 +1108,57 @@ mod tests {
         assert!(e1 < 1e-6 * scale && e3 < 1e-2 * scale, "{e1:e} {e3:e}");
     }
 
+    /// With the encounter core: near leaves are summed with 2 q(k eps) - q(2 k
+    /// eps) in one pass, far clusters beyond the encounter clause by the plain
+    /// expansion, against the cored direct sums combined the same way.
+    #[test]
+    fn encounter_treecode_equals_the_encounter_direct_sum() {
+        let field = sheet(20, 30);
+        let k = 0.2;
+        // from the sheet (z 0.02) out to 80 m
+        let points: Vec<Vec3> = (0..400)
+            .map(|i| {
+                let t = i as f64;
+                Vec3::new(
+                    -0.5 + 0.02 * t,
+                    -1.1 + 0.0055 * t,
+                    0.02 * (1.0 + t * t / 40.0),
+                )
+            })
+            .collect();
+        let (one, two) = (field.induced(&points, k), field.induced(&points, 2.0 * k));
+        let direct: Vec<Vec3> = one.iter().zip(&two).map(|(a, b)| a * 2.0 - b).collect();
+        let plain = field.induced(&points, 0.0);
+        let scale = direct.iter().map(|v| v.norm()).fold(0.0, f64::max);
+        let diff = |a: &Vec3, b: &Vec3| (a - b).norm();
+        let max_diff =
+            |a: &[Vec3], b: &[Vec3]| a.iter().zip(b).map(|(a, b)| diff(a, b)).fold(0.0, f64::max);
+        // the core matters near the sheet; far from it the combination is the
+        // plain law at second order in k eps / r (factor 1 - 6 (k eps / r)^2),
+        // where one core differs from it at first order (1 - 2 k eps / r)
+        assert!(max_diff(&plain, &direct) > 1e-2 * scale);
+        let reach = ENCOUNTER_REACH * k * 0.1;
+        let beyond: Vec<usize> = (0..points.len())
+            .filter(|&i| points[i].z > 2.0 * reach)
+            .collect();
+        assert!(beyond.len() > 50);
+        for &i in &beyond {
+            let (second, first) = (diff(&plain[i], &direct[i]), diff(&plain[i], &one[i]));
+            assert!(second < 0.05 * first, "point {i}: {second:e} {first:e}");
+        }
+        let error = |theta: f64| {
+            let tree = Tree::with_encounter_core(field.clone(), theta, k);
+            max_diff(&tree.induced(&points), &direct)
+        };
+        let (e1, e2, e3) = (error(0.1), error(0.2), error(0.3));
+        eprintln!("encounter: {e1:.3e} {e2:.3e} {e3:.3e} of {scale:.3e}");
+        // the expansion is used (not exact) and converges, down to the floor
+        // of the encounter clause (second order: 9e-6 of the largest velocity
+        // here, where the encounter core changes the velocity by 4e-2 of it)
+        assert!(e1 > 0.0 && e1 <= e2 && e2 < e3, "{e1:e} {e2:e} {e3:e}");
+        assert!(e1 < 2e-5 * scale && e3 < 1e-2 * scale, "{e1:e} {e3:e}");
+    }
+
     /// The growing opening angle is the fixed one for target groups within r0 of
     /// the centre, and beyond it stays within the bound of its larger angle.
     #[test]
@@ -1100,15 +1204,18 @@ mod tests {
         let points: Vec<Vec3> = (0..101)
             .map(|i| Vec3::new(-0.2 + 0.04 * i as f64, 0.9 - 0.02 * i as f64, 0.1))
             .collect();
-        let tree = Tree::new(field, 0.3);
-        let mut reference = vec![Vec3::zeros(); points.len()];
-        tree.induced_on(Isa::Generic, &points, tree.theta, &mut reference);
-        let scale = reference.iter().map(|v| v.norm()).fold(0.0, f64::max);
-        for isa in Isa::available() {
-            let mut v = vec![Vec3::zeros(); points.len()];
-            tree.induced_on(isa, &points, tree.theta, &mut v);
-            for (a, b) in v.iter().zip(&reference) {
-                assert!((a - b).norm() < 1e-13 * scale, "{isa:?}: {a} vs {b}");
+        let plain = Tree::new(field.clone(), 0.3);
+        let encounter = Tree::with_encounter_core(field, 0.3, 0.05);
+        for tree in [plain, encounter] {
+            let mut reference = vec![Vec3::zeros(); points.len()];
+            tree.induced_on(Isa::Generic, &points, tree.theta, &mut reference);
+            let scale = reference.iter().map(|v| v.norm()).fold(0.0, f64::max);
+            for isa in Isa::available() {
+                let mut v = vec![Vec3::zeros(); points.len()];
+                tree.induced_on(isa, &points, tree.theta, &mut v);
+                for (a, b) in v.iter().zip(&reference) {
+                    assert!((a - b).norm() < 1e-13 * scale, "{isa:?}: {a} vs {b}");
+                }
             }
         }
     }

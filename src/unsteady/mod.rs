@@ -353,15 +353,13 @@ pub struct StepTimings {
 
 /// A cached wake tree: the block's key ([`Wake::blocks`]), the surface whose part of
 /// the wake it holds ([`Wake::of_strips`]; None: the whole wake) and whether it
-/// carries the encounter core: its core factor in multiples of k_encounter (0:
-/// none; 1 and 2 for the encounter core, [`Surfaces::encounter_core`]).
+/// carries the encounter core (1, [`Tree::with_encounter_core`]) or none (0).
 type BlockKey = (u64, Option<usize>, u8);
 
 /// The wake's inwash sources: the whole wake with one core, or per shedding
 /// surface the sources seen from its own points and those seen from the other
-/// surfaces' with the encounter core (3.3.6), for its factors k_encounter and
-/// 2 k_encounter ([`Surfaces::encounter_core`]; the same sources twice but for
-/// the treecodes, which are built with their cores).
+/// surfaces' with the encounter core (3.3.6, [`Surfaces::encounter_core`]; the
+/// treecodes are built with it, [`Tree::with_encounter_core`]).
 enum Inwash {
     Whole(Sources),
     BySurface(Vec<SurfaceInwash>),
@@ -369,12 +367,12 @@ enum Inwash {
 
 /// The part of the wake one surface shed, as [`Inwash`] evaluates it: its free
 /// segments seen from its own points (`own`) and from the others' (`cored`, with
-/// the surface's core length [`Surfaces::eps`], for k_encounter and 2
-/// k_encounter), and its closing legs ([`Wake::closure`]) likewise.
+/// the surface's core length [`Surfaces::eps`]), and its closing legs
+/// ([`Wake::closure`]) likewise.
 struct SurfaceInwash {
     surface: usize,
     own: Sources,
-    cored: [Sources; 2],
+    cored: Sources,
     legs: Sources,
     legs_cored: Sources,
 }
@@ -1579,13 +1577,10 @@ impl Simulation {
                 let part = |eps| self.wake.of_strips(|s| surfaces.of_strip[s] == t, eps);
                 let cored = || part(Some(surfaces.eps[t]));
                 let (own, cored_free) = match self.evaluation {
-                    Evaluation::Direct => {
-                        let other = Sources::Direct(cored().segments());
-                        (
-                            Sources::Direct(part(None).segments()),
-                            [other.clone(), other],
-                        )
-                    }
+                    Evaluation::Direct => (
+                        Sources::Direct(part(None).segments()),
+                        Sources::Direct(cored().segments()),
+                    ),
                     Evaluation::Fast if self.settings.k_wake == 0.0 => {
                         let forest = |level: u8| {
                             let trees = self
@@ -1595,15 +1590,12 @@ impl Simulation {
                             let trees = trees.map(|(_, _, tree)| tree.clone()).collect();
                             Sources::Forest(Arc::new(Forest::new(trees)), THETA_INWASH)
                         };
-                        (forest(0), [forest(1), forest(2)])
+                        (forest(0), forest(1))
                     }
-                    Evaluation::Fast => {
-                        let other = Sources::Fast(Box::new(cored().field()));
-                        (
-                            Sources::Fast(Box::new(part(None).field())),
-                            [other.clone(), other],
-                        )
-                    }
+                    Evaluation::Fast => (
+                        Sources::Fast(Box::new(part(None).field())),
+                        Sources::Fast(Box::new(cored().field())),
+                    ),
                 };
                 SurfaceInwash {
                     surface: t,
@@ -1647,7 +1639,7 @@ impl Simulation {
             return self.wake_block_trees(&self.wake, None, 0, cached);
         };
         let levels = if self.settings.k_encounter > 0.0 {
-            0..=2
+            0..=1
         } else {
             0..=0
         };
@@ -1663,8 +1655,8 @@ impl Simulation {
     }
 
     /// The blocks of `wake` (the whole wake or the part of `surface`) with their
-    /// trees of core factor `level` k_encounter, reusing those of `cached` whose key and segments
-    /// are the same. A free wake moves as a whole every step and is one block; a
+    /// trees, with the encounter core k_encounter if `level` is 1, reusing those
+    /// of `cached` whose key and segments are the same. A free wake moves as a whole every step and is one block; a
     /// rigid one is cut into [`WAKE_BLOCK_ROWS`] rows.
     fn wake_block_trees(
         &self,
@@ -1682,13 +1674,17 @@ impl Simulation {
             .into_par_iter()
             .map(|(block, field)| {
                 let key = (block, surface, level);
-                let k = f64::from(level) * self.settings.k_encounter;
                 let old = cached
                     .iter()
                     .find(|(c, f, _)| *c == key && f.same_bits(&field));
                 let tree = match old {
                     Some((_, _, tree)) => tree.clone(),
-                    None => Arc::new(Tree::with_core(field.clone(), THETA_INWASH, k)),
+                    None if level == 0 => Arc::new(Tree::new(field.clone(), THETA_INWASH)),
+                    None => Arc::new(Tree::with_encounter_core(
+                        field.clone(),
+                        THETA_INWASH,
+                        self.settings.k_encounter,
+                    )),
                 };
                 (key, field, tree)
             })
@@ -1772,11 +1768,16 @@ impl Simulation {
                             );
                             return out;
                         }
-                        // (treecodes are built with the cores k_other and 2 k_other)
+                        let legs = |k| part.legs_cored.induced(p, k);
+                        if let Sources::Forest(..) = part.cored {
+                            // (the treecodes are built with the encounter core)
+                            let legs = Surfaces::encounter_core(k_other, legs);
+                            add(&mut out, free(&part.cored, p, k_other), legs);
+                            return out;
+                        }
                         Surfaces::encounter_core(k_other, |k| {
                             let mut out = vec![Vec3::zeros(); p.len()];
-                            let cored = &part.cored[usize::from(k != k_other)];
-                            add(&mut out, free(cored, p, k), part.legs_cored.induced(p, k));
+                            add(&mut out, free(&part.cored, p, k), legs(k));
                             out
                         })
                     });
