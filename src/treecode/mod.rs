@@ -32,6 +32,32 @@
 //! ((P + 2) theta^(P+1)), which keeps that difference within the truncation bound
 //! above (the total within twice the bound).
 //!
+//! Segments with the encounter core 2 q(k eps) - q(2 k eps) of 3.3.6
+//! ([`Tree::with_encounter_core`]: the wake seen from a surface other than the
+//! one that shed it) are one tree: near leaves are summed with the combination
+//! in one kernel pass ([`Field::lanes_shared_encounter`]), far clusters go by
+//! the plain expansion. The combination scales a segment's plain velocity by
+//! F(x) = 2 / (1 + x)^2 - 1 / (1 + 2 x)^2, x = k eps / d, and
+//! |1 - F(x)| <= min(6 x^2, 0.73 x) for all x >= 0 (1 - 6 x^2 + O(x^3): the
+//! first-order terms of the two cores cancel). Where d is of the order of r the
+//! difference is second order, |du| <= 6 (k eps)^2 g L / (d r^3); near the
+//! line of a segment it is first order, |du| <= 0.73 k eps g L / r^3, and that
+//! case is the common one: a wake's streamwise legs lie in chains along lines
+//! that pass another surface within a few k eps (a wing's trailing vortices past
+//! its tail), and the far part of such a chain, about g d / (2 R^2) from R on,
+//! is then off by a good fraction of itself. Its error falls like (k eps / R)^2
+//! relative to the chain's near part, so a clause R - rho >= lambda (k eps)_max
+//! makes it second order in 1 / lambda; matching it to the truncation bound
+//! (lambda = sqrt(6 (1 - theta) / ((P + 2) theta^(P+1))), 50 at theta 0.2) is
+//! not enough, as that bound is pessimistic by orders of magnitude and this one
+//! is not: lambda is chosen by measurement against the loads budget
+//! ([`ENCOUNTER_REACH`] = 150). On the transport at the FMU's defaults, one step
+//! from the same state against the direct sum (tests/validation/fast_vs_direct.rs),
+//! lambda 50 / 100 / 120 / 150 / 200 gave loads within 2.4e-4 / 6.5e-5 / 5.0e-5
+//! / 3.2e-5 / 1.5e-5 (free and rigid wake alike: 1 / lambda^2), and 400 the
+//! 1.3e-6 of the other approximations alone; 150 spends 3e-5 of the 1e-4
+//! budget (the first-order clause of one core is about 830 k eps at theta 0.2).
+//!
 //! For the evaluation, u = sum_c a_c V_c with per-node vectors V_c collecting the
 //! moments (`Tree::far`), vectorised over the targets (an AVX-512 build with
 //! intrinsics where the processor has it). The traversal is per group of `LANES`

@@ -391,9 +391,12 @@ const WAKE_BLOWUP: f64 = 50.0;
 /// below together: loads within 2.6e-5 (free wake) and 8.5e-6 (rigid) of the
 /// full-rate, uncoarsened wake; with the earlier angles (0.12, 0.3 up to 0.6, 0.2
 /// up to 0.3), chosen for a 1e-6 budget, 1e-7. With the encounter core's cored
-/// inwash trees, inwash 0.25 gave 6.6e-5 in one step from the same state
-/// (tests/validation/fast_vs_direct.rs), too close to the budget; 0.2 gives
-/// 1.5e-6. The convection keeps 0.3: at 0.4 a coreless free wake laid in rows of
+/// inwash trees (one core each, their first-order clause), inwash 0.25 gave
+/// 6.6e-5 in one step from the same state (tests/validation/fast_vs_direct.rs),
+/// too close to the budget; 0.2 gave 1.5e-6. With the encounter core in one
+/// tree (its own clause, [`Tree::with_encounter_core`]) 0.25 gave 3.3e-5 in one
+/// step but 4.9e-5 over 150 rigid steps (0.2: 1.2e-5) and saved no measurable
+/// time, so the inwash keeps 0.2. The convection keeps 0.3: at 0.4 a coreless free wake laid in rows of
 /// 0.01 chord (an AR 4 wing at 1 m/s, steady start, 1/16 s steps) blew up within
 /// 24 steps (75 m/s at a vertex), where the direct sum and 0.3 did not.
 const THETA_INWASH: f64 = 0.2;
@@ -1565,9 +1568,9 @@ impl Simulation {
     /// whole wake ([`Self::wake_sources`]), or with an encounter core per shedding
     /// surface its part ([`Wake::of_strips`]) for its own points and, for the
     /// others, the same segments with the surface's core length
-    /// ([`Surfaces::eps`]) to be evaluated with the encounter core (treecodes built
-    /// with its two cores, [`Tree::with_core`], in the fast evaluation of a
-    /// coreless wake). Call after [`Self::refresh_wake_forest`].
+    /// ([`Surfaces::eps`]) to be evaluated with the encounter core (in the fast
+    /// evaluation of a coreless wake, treecodes built with it,
+    /// [`Tree::with_encounter_core`]). Call after [`Self::refresh_wake_forest`].
     fn inwash_sources(&self) -> Inwash {
         let Some(surfaces) = self.encounter() else {
             return Inwash::Whole(self.wake_sources(THETA_INWASH));
@@ -1612,7 +1615,7 @@ impl Simulation {
     /// Makes `wake_forest` the treecodes of the wake as it is (fast evaluation,
     /// wake without core), keeping the trees of unchanged blocks; with an
     /// encounter core ([`Self::encounter`]) they are per shedding surface, with
-    /// the cored trees of the inwash on the other surfaces beside them.
+    /// the encounter-core trees of the inwash on the other surfaces beside them.
     fn refresh_wake_forest(&mut self) {
         if self.evaluation != Evaluation::Fast
             || self.settings.k_wake != 0.0
