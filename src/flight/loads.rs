@@ -53,6 +53,52 @@ pub struct HingeMoment {
     pub right: f64,
 }
 
+/// One of a control's hinge-moment outputs: every writer of loads (the FMU's
+/// variables, the CSV histories) names and reads them through this one list.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HingeOutput {
+    /// `H_<name>` [N m], both sides' sum on a mirrored wing.
+    Moment,
+    /// `Ch_<name>`.
+    Coefficient,
+    /// `H_<name>_left` [N m] (mirrored wings only).
+    Left,
+    /// `H_<name>_right` [N m] (mirrored wings only).
+    Right,
+}
+
+impl HingeOutput {
+    /// The outputs of a control: with its sides apart on a mirrored wing.
+    pub fn of(mirrored: bool) -> &'static [HingeOutput] {
+        use HingeOutput::*;
+        if mirrored {
+            &[Moment, Coefficient, Left, Right]
+        } else {
+            &[Moment, Coefficient]
+        }
+    }
+
+    /// The output's name for the control named `control`.
+    pub fn name(self, control: &str) -> String {
+        match self {
+            HingeOutput::Moment => format!("H_{control}"),
+            HingeOutput::Coefficient => format!("Ch_{control}"),
+            HingeOutput::Left => format!("H_{control}_left"),
+            HingeOutput::Right => format!("H_{control}_right"),
+        }
+    }
+
+    /// The output's value in `h`.
+    pub fn value(self, h: &HingeMoment) -> f64 {
+        match self {
+            HingeOutput::Moment => h.moment,
+            HingeOutput::Coefficient => h.coefficient,
+            HingeOutput::Left => h.left,
+            HingeOutput::Right => h.right,
+        }
+    }
+}
+
 impl Loads {
     /// The scalar outputs by their FMU names, in the FMU's order (the hinge
     /// moments, named after the lattice's controls, apart): one list for every

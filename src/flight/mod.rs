@@ -18,4 +18,4 @@ pub use frames::{
 };
 pub use gust::{Gust, GustField, GustShape};
 pub use inputs::Inputs;
-pub use loads::{check_finite, HingeMoment, Loads};
+pub use loads::{check_finite, HingeMoment, HingeOutput, Loads};

@@ -8,7 +8,7 @@
 
 #[cfg(test)]
 use crate::flight::HingeMoment;
-use crate::flight::{Inputs, Loads};
+use crate::flight::{HingeOutput, Inputs, Loads};
 
 use crate::unsteady::Settings;
 use serde::{Deserialize, Serialize};
@@ -204,14 +204,8 @@ pub enum Output {
     Airspeed,
     Mach,
     WakePanels,
-    /// H of control k [N m].
-    Hinge(usize),
-    /// Ch of control k.
-    HingeCoefficient(usize),
-    /// H of the left side of control k [N m].
-    HingeLeft(usize),
-    /// H of the right side of control k [N m].
-    HingeRight(usize),
+    /// A hinge-moment output of control k.
+    Hinge(usize, HingeOutput),
 }
 
 /// What a variable is connected to inside the FMU.
@@ -696,44 +690,48 @@ impl Table {
                 max: None,
                 binding: Binding::Output(output),
             };
-            variables.push(output(
-                format!("H_{c}"),
-                Some(Unit::NewtonMetre),
-                Output::Hinge(k),
-                format!(
-                    "Hinge moment of control surface '{c}' about its hinge line, positive in \
-                     the sense of a positive deflection{}",
-                    if *mirrored {
-                        " (sum of both sides)"
-                    } else {
-                        ""
-                    }
-                ),
-            ));
-            variables.push(output(
-                format!("Ch_{c}"),
-                Some(Unit::One),
-                Output::HingeCoefficient(k),
-                format!(
-                    "Hinge moment coefficient of '{c}': H / (q S c) on the control's area \
-                     and mean chord aft of the hinge line"
-                ),
-            ));
-            if *mirrored {
-                for (side, o) in [
-                    ("left", Output::HingeLeft(k)),
-                    ("right", Output::HingeRight(k)),
-                ] {
-                    variables.push(output(
-                        format!("H_{c}_{side}"),
-                        Some(Unit::NewtonMetre),
-                        o,
+            for &o in HingeOutput::of(*mirrored) {
+                let (unit, description) = match o {
+                    HingeOutput::Moment => (
+                        Unit::NewtonMetre,
                         format!(
-                            "Hinge moment of the {side} side of '{c}', positive in the sense \
-                             of a positive deflection of that side"
+                            "Hinge moment of control surface '{c}' about its hinge line, \
+                             positive in the sense of a positive deflection{}",
+                            if *mirrored {
+                                " (sum of both sides)"
+                            } else {
+                                ""
+                            }
                         ),
-                    ));
-                }
+                    ),
+                    HingeOutput::Coefficient => (
+                        Unit::One,
+                        format!(
+                            "Hinge moment coefficient of '{c}': H / (q S c) on the control's \
+                             area and mean chord aft of the hinge line"
+                        ),
+                    ),
+                    HingeOutput::Left | HingeOutput::Right => {
+                        let side = if o == HingeOutput::Left {
+                            "left"
+                        } else {
+                            "right"
+                        };
+                        (
+                            Unit::NewtonMetre,
+                            format!(
+                                "Hinge moment of the {side} side of '{c}', positive in the \
+                                 sense of a positive deflection of that side"
+                            ),
+                        )
+                    }
+                };
+                variables.push(output(
+                    o.name(c),
+                    Some(unit),
+                    Output::Hinge(k, o),
+                    description,
+                ));
             }
         }
         variables.extend(PARAMETERS.iter().map(row));
@@ -858,12 +856,7 @@ impl Table {
                 Output::Beta => Value::Real(loads.beta),
                 Output::Airspeed => Value::Real(loads.airspeed),
                 Output::Mach => Value::Real(loads.mach),
-                Output::Hinge(k) => Value::Real(loads.hinges.get(k).map_or(0.0, |h| h.moment)),
-                Output::HingeCoefficient(k) => {
-                    Value::Real(loads.hinges.get(k).map_or(0.0, |h| h.coefficient))
-                }
-                Output::HingeLeft(k) => Value::Real(loads.hinges.get(k).map_or(0.0, |h| h.left)),
-                Output::HingeRight(k) => Value::Real(loads.hinges.get(k).map_or(0.0, |h| h.right)),
+                Output::Hinge(k, o) => Value::Real(loads.hinges.get(k).map_or(0.0, |h| o.value(h))),
                 Output::WakePanels => {
                     Value::Integer(i32::try_from(wake_panels).unwrap_or(i32::MAX))
                 }
@@ -1079,10 +1072,7 @@ mod tests {
         for v in table().variables {
             let name = match v.binding {
                 Binding::Deflection(_) => "delta_<name>".to_string(),
-                Binding::Output(Output::Hinge(_)) => "H_<name>".to_string(),
-                Binding::Output(Output::HingeCoefficient(_)) => "Ch_<name>".to_string(),
-                Binding::Output(Output::HingeLeft(_)) => "H_<name>_left".to_string(),
-                Binding::Output(Output::HingeRight(_)) => "H_<name>_right".to_string(),
+                Binding::Output(Output::Hinge(_, o)) => o.name("<name>"),
                 _ => v.name,
             };
             assert!(

@@ -3,7 +3,7 @@
 //! write (columns named like the FMU's outputs, full precision).
 
 use crate::error::{Error, Result};
-use crate::flight::{Inputs, Loads};
+use crate::flight::{HingeOutput, Inputs, Loads};
 use crate::lattice::Lattice;
 use crate::unsteady::Simulation;
 use std::io::Write;
@@ -135,12 +135,12 @@ pub fn hinge_values(lattice: &Lattice, loads: &Loads) -> Vec<(String, f64)> {
     let mut out = Vec::new();
     for (k, c) in lattice.controls.iter().enumerate() {
         let h = loads.hinges.get(k).copied().unwrap_or_default();
-        out.push((format!("H_{}", c.name), h.moment));
-        out.push((format!("Ch_{}", c.name), h.coefficient));
-        if lattice.control_planform(k).mirrored {
-            out.push((format!("H_{}_left", c.name), h.left));
-            out.push((format!("H_{}_right", c.name), h.right));
-        }
+        let mirrored = lattice.control_planform(k).mirrored;
+        out.extend(
+            HingeOutput::of(mirrored)
+                .iter()
+                .map(|o| (o.name(&c.name), o.value(&h))),
+        );
     }
     out
 }
