@@ -1088,16 +1088,9 @@ mod tests {
         assert!(e1 < 1e-6 * scale, "theta 0.1: {e1:e}");
     }
 
-    /// With cores: near segments are summed with them (a point close to the
-    /// sheet sees the cored law, not the plain one), far clusters go by the
-    /// plain expansion only beyond the core clause, and the result converges to
-    /// the cored direct sum.
-    #[test]
-    fn cored_treecode_equals_the_cored_direct_sum() {
-        let field = sheet(20, 30);
-        let k = 0.05;
-        // from the sheet (z 0.02) out to 8 m
-        let points: Vec<Vec3> = (0..400)
+    /// Points rising from the sheet of [`sheet`] (z 0.02) to 80 m above it.
+    fn rising_points() -> Vec<Vec3> {
+        (0..400)
             .map(|i| {
                 let t = i as f64;
                 Vec3::new(
@@ -1106,7 +1099,18 @@ mod tests {
                     0.02 * (1.0 + t * t / 40.0),
                 )
             })
-            .collect();
+            .collect()
+    }
+
+    /// With cores: near segments are summed with them (a point close to the
+    /// sheet sees the cored law, not the plain one), far clusters go by the
+    /// plain expansion only beyond the core clause, and the result converges to
+    /// the cored direct sum.
+    #[test]
+    fn cored_treecode_equals_the_cored_direct_sum() {
+        let field = sheet(20, 30);
+        let k = 0.05;
+        let points = rising_points();
         let cored = field.induced(&points, k);
         let plain = field.induced(&points, 0.0);
         let scale = cored.iter().map(|v| v.norm()).fold(0.0, f64::max);
@@ -1141,17 +1145,7 @@ mod tests {
     fn encounter_treecode_equals_the_encounter_direct_sum() {
         let field = sheet(20, 30);
         let k = 0.2;
-        // from the sheet (z 0.02) out to 80 m
-        let points: Vec<Vec3> = (0..400)
-            .map(|i| {
-                let t = i as f64;
-                Vec3::new(
-                    -0.5 + 0.02 * t,
-                    -1.1 + 0.0055 * t,
-                    0.02 * (1.0 + t * t / 40.0),
-                )
-            })
-            .collect();
+        let points = rising_points();
         let (one, two) = (field.induced(&points, k), field.induced(&points, 2.0 * k));
         let direct: Vec<Vec3> = one.iter().zip(&two).map(|(a, b)| a * 2.0 - b).collect();
         let plain = field.induced(&points, 0.0);
