@@ -64,6 +64,17 @@ fn rss_mib() -> f64 {
     pages * 4096.0 / (1024.0 * 1024.0)
 }
 
+/// `inputs` with every control moving at step `k` of `dt`: 2 deg amplitude,
+/// periods 0.5 .. 1 s.
+fn moving_controls(mut inputs: Inputs, k: usize, dt: f64) -> Inputs {
+    let n = inputs.deflections.len();
+    for (c, d) in inputs.deflections.iter_mut().enumerate() {
+        let period = 0.5 + 0.5 * c as f64 / n.max(1) as f64;
+        *d = 2f64.to_radians() * (std::f64::consts::TAU * k as f64 * dt / period).sin();
+    }
+    inputs
+}
+
 struct Run {
     per_step: Vec<Duration>,
     /// CPU time (all threads) over all steps.
@@ -466,15 +477,7 @@ fn main() {
                     Evaluation::Fast,
                     steps,
                     dt,
-                    |k| {
-                        let mut i = flight(speed, 2.0, n_controls);
-                        for (c, d) in i.deflections.iter_mut().enumerate() {
-                            let period = 0.5 + 0.5 * c as f64 / n_controls.max(1) as f64;
-                            *d = 2f64.to_radians()
-                                * (std::f64::consts::TAU * k as f64 * dt / period).sin();
-                        }
-                        i
-                    },
+                    |k| moving_controls(flight(speed, 2.0, n_controls), k, dt),
                 );
                 report(
                     &format!("case 3 (transport, controls moving every step, {label} wake)"),
@@ -520,6 +523,26 @@ fn main() {
                 p99 / median
             );
             check_against_direct(&format!("case 5 {label}"), &r, dt, args.reference_steps);
+            // the same with every control moving every step (case 3's schedule)
+            let moving = run(
+                l.clone(),
+                r.sim.settings().clone(),
+                Evaluation::Fast,
+                steps,
+                dt,
+                |k| moving_controls(flight(speed, 4.0, n_controls), k, dt),
+            );
+            report(
+                &format!("case 5 (transport, FMU defaults, controls moving, {label} wake)"),
+                &moving,
+            );
+            let per_step = |r: &Run| ms(r.cpu) / r.per_step.len() as f64;
+            println!(
+                "    case5_{label}_moving_ms_per_step = {:.4} (x{:.2} of fixed controls; CPU x{:.2})",
+                mean_ms(&moving.per_step),
+                mean_ms(&moving.per_step) / mean_ms(&r.per_step),
+                per_step(&moving) / per_step(&r)
+            );
         }
     }
     if args.cases.contains(&4) {

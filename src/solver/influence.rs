@@ -184,18 +184,21 @@ impl Rings {
         corners: Vec<[Vec3; 4]>,
         te_offsets: &[[Vec3; 2]],
     ) -> Result<Rings> {
-        Rings::stretched(lattice, corners, te_offsets, Stretch::NONE)
+        let te_vertices = lattice.te_vertices();
+        Rings::stretched(lattice, corners, te_offsets, Stretch::NONE, &te_vertices)
     }
 
     /// [`Rings::new`] in the compressibility `stretch`'s space: the panel and ring
     /// corners and the collocation points stretched (the near-wake offsets added
     /// after the stretch), the normals, areas and core sizes eps of the physical
-    /// panels.
+    /// panels; `te_vertices` is the lattice's [`Lattice::te_vertices`] (made
+    /// once per lattice by the caller, not at every rebuild).
     pub fn stretched(
         lattice: &Lattice,
         corners: Vec<[Vec3; 4]>,
         te_offsets: &[[Vec3; 2]],
         stretch: Stretch,
+        te_vertices: &(Vec<[usize; 2]>, usize),
     ) -> Result<Rings> {
         let n = lattice.panels.len();
         if corners.len() != n {
@@ -272,13 +275,13 @@ impl Rings {
                 .colloc
                 .push(bilinear(s, strip.colloc_chord, strip.colloc_span));
         }
-        let (shared, n_vertices) = lattice.te_vertices();
+        let (shared, n_vertices) = te_vertices;
         let te: Vec<(Vec3, Vec3)> = rings
             .te_panel
             .iter()
             .map(|&j| (corners[j][3], corners[j][2]))
             .collect();
-        let vertex = crate::lattice::vertex_values(&shared, n_vertices, &te);
+        let vertex = crate::lattice::vertex_values(shared, *n_vertices, &te);
         rings.te_anchors = shared.iter().map(|v| v.map(|k| vertex[k])).collect();
         rings.corners = ring_of;
         rings.panel_corners = corners;

@@ -105,7 +105,7 @@ pub fn solve_with(
         .map(|i| lattice.deflected_corners(i, &inputs.deflections))
         .collect();
     let stretch = Stretch::of(lattice, air.beta());
-    let rings = Rings::stretched(lattice, corners, &[], stretch)?;
+    let rings = Rings::stretched(lattice, corners, &[], stretch, &lattice.te_vertices())?;
     let kinematic = |p: &Vec3| crate::flight::air_velocity(inputs, &r_ref, &stretch.physical(p));
     let surfaces = Surfaces::of(lattice);
     let encounter = (surfaces.count > 1 && k_encounter > 0.0).then_some((&surfaces, k_encounter));

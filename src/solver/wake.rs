@@ -45,6 +45,15 @@
 //! the oldest ring row is shortened by one shed row's share of its length per
 //! step until it stands for one, then dropped ([`Wake::shed_rows`]); the number
 //! of rings held ([`Wake::rings`], the FMU's `wake_panels`) is smaller.
+//!
+//! Multi-rate convection (the fast evaluation only). A vertex row between merged
+//! ring rows lies beyond `reach` from the aircraft, where the induced velocity
+//! changes slowly along its path; its induced velocity (Eq. 3.23 without the wind)
+//! is evaluated every m steps, m the weight of its lighter neighbouring ring row,
+//! and held in between ([`Wake::due_rows`], [`Wake::hold`]); the uniform wind
+//! and the gust are added at every step. The rows of one weight are staggered, one
+//! in m of them evaluated per step, so the cost per step stays flat. What is held
+//! is part of the state (serialised), so a restored state goes on bit-identically.
 
 use crate::kernel::{Field, SegmentSet, Segments};
 use crate::maths::Vec3;
@@ -74,6 +83,24 @@ pub struct Wake {
     /// empty in states saved before coarsening, where every weight is 1).
     #[serde(default)]
     weight: VecDeque<u32>,
+    /// Per vertex row, the induced velocity the multi-rate convection holds
+    /// between its evaluations ([`Wake::due_rows`]; None: evaluated every step).
+    /// Empty in states saved before it, where nothing is held.
+    #[serde(default)]
+    held: VecDeque<Option<Held>>,
+    /// Convection steps so far ([`Wake::hold`]): the phase of the rows' evaluations.
+    #[serde(default)]
+    clock: u64,
+}
+
+/// The induced velocity of a vertex row at its last evaluation, held by the
+/// multi-rate convection ([`Wake::due_rows`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct Held {
+    /// Induced velocity of each vertex of the row.
+    velocity: Vec<Vec3>,
+    /// Steps it has been used for (1 after the step that evaluated it).
+    age: u32,
 }
 
 /// Length of the closing trailing legs in multiples of the distance they start
@@ -99,6 +126,8 @@ impl Wake {
             shed: 0,
             closed: false,
             weight: VecDeque::new(),
+            held: VecDeque::new(),
+            clock: 0,
         }
     }
 
@@ -131,6 +160,7 @@ impl Wake {
                 self.gamma.len()
             ));
         }
+        self.check_held()?;
         if max_rows > 0 && self.shed_rows() > max_rows {
             return Err(format!(
                 "{} shed rows, max_wake_rows is {max_rows}",
@@ -148,6 +178,26 @@ impl Wake {
             return Err("a row of the wrong length or with non-finite numbers".into());
         }
         Ok(())
+    }
+
+    /// Checks the held velocities ([`Wake::hold`]): none or one entry per vertex
+    /// row, each a finite velocity per vertex.
+    fn check_held(&self) -> Result<(), String> {
+        let rows_ok = self.held.is_empty() || self.held.len() == self.rows.len();
+        let each_ok = self.held.iter().flatten().all(|h| {
+            h.velocity.len() == self.n_vertices
+                && h.velocity.iter().all(|v| v.iter().all(|x| x.is_finite()))
+        });
+        if rows_ok && each_ok {
+            Ok(())
+        } else {
+            Err(format!(
+                "{} held convection velocity rows for {} vertex rows, or one of the wrong \
+                 length or not finite",
+                self.held.len(),
+                self.rows.len()
+            ))
+        }
     }
 
     /// Number of wake rings.
@@ -222,6 +272,83 @@ impl Wake {
         }
     }
 
+    /// Evaluation rate of vertex row `j`: every `m`-th step, `m` the weight of its
+    /// lighter neighbouring ring row (1 for the attached row and every row next to
+    /// an unmerged one) up to `max_rate` (module doc: multi-rate convection).
+    fn rate(&self, j: usize, max_rate: u32) -> u32 {
+        if j == 0 {
+            return 1;
+        }
+        let behind = if j < self.gamma.len() {
+            self.weight(j)
+        } else {
+            u32::MAX
+        };
+        self.weight(j - 1).min(behind).min(max_rate).max(1)
+    }
+
+    /// Which vertex rows get their induced velocity evaluated this step (the
+    /// others are given the one held from their last evaluation by
+    /// [`Wake::hold`]); `max_rate` 1 evaluates every row. A row of rate m is due
+    /// every m-th step, or when nothing is held for it or what is held is m steps
+    /// old (its rate changed). Its phase is its shed number divided by m: the
+    /// rows of one weight are spaced by it, so one in m of them is due each
+    /// step and the cost per step stays flat.
+    pub fn due_rows(&self, max_rate: u32) -> Vec<bool> {
+        let mut older = 0u64;
+        (0..self.rows.len())
+            .map(|j| {
+                if j > 0 {
+                    older += u64::from(self.weight(j - 1));
+                }
+                let m = self.rate(j, max_rate);
+                let held = self.held.get(j).and_then(Option::as_ref);
+                let number = self.shed.saturating_sub(older);
+                m == 1
+                    || held.is_none_or(|h| h.age >= m)
+                    || (self.clock + number / u64::from(m)) % u64::from(m) == 0
+            })
+            .collect()
+    }
+
+    /// The vertices of the rows `due` selects ([`Wake::due_rows`]), row by row.
+    pub fn vertices_of(&self, due: &[bool]) -> Vec<Vec3> {
+        self.rows
+            .iter()
+            .zip(due)
+            .filter(|(_, d)| **d)
+            .flat_map(|(r, _)| r.iter().copied())
+            .collect()
+    }
+
+    /// The induced velocity of every vertex ([`Wake::vertices`] order) from
+    /// `fresh`, those of the rows `due` selects ([`Wake::vertices_of`] order),
+    /// and the velocities held for the others; keeps the fresh ones of the rows
+    /// of rate above 1 for their next steps and ages the held ones.
+    pub fn hold(&mut self, due: &[bool], fresh: &[Vec3], max_rate: u32) -> Vec<Vec3> {
+        let n = self.n_vertices;
+        self.held.resize(self.rows.len(), None);
+        let mut fresh = fresh.chunks(n);
+        let mut out = Vec::with_capacity(self.rows.len() * n);
+        for (j, &due) in due.iter().enumerate() {
+            let m = self.rate(j, max_rate);
+            if due {
+                let v = fresh.next().expect("one fresh row per due row");
+                out.extend_from_slice(v);
+                self.held[j] = (m > 1).then(|| Held {
+                    velocity: v.to_vec(),
+                    age: 1,
+                });
+            } else {
+                let h = self.held[j].as_mut().expect("a row not due holds one");
+                out.extend_from_slice(&h.velocity);
+                h.age += 1;
+            }
+        }
+        self.clock += 1;
+        out
+    }
+
     /// Attaches a new vertex row 0; when a previous row exists, the new ring row
     /// between them gets `gamma_te` (the trailing-edge strengths of the last
     /// solution). A new ring row whose streamwise edges are all shorter than
@@ -252,12 +379,14 @@ impl Wake {
             }
         }
         self.fill_weights();
+        self.held.resize(self.rows.len(), None);
         if !self.rows.is_empty() {
             self.gamma.push_front(gamma_te);
             self.weight.push_front(1);
             self.shed += 1;
         }
         self.rows.push_front(row0);
+        self.held.push_front(None);
         if max_rows > 0 {
             while self.shed_rows() > max_rows {
                 let last = self.gamma.len() - 1;
@@ -274,6 +403,7 @@ impl Wake {
                     self.gamma.pop_back();
                     self.weight.pop_back();
                     self.rows.pop_back();
+                    self.held.pop_back();
                 }
                 self.closed = true;
             }
@@ -289,6 +419,7 @@ impl Wake {
     /// of merges.
     pub fn coarsen(&mut self, origin: &Vec3, reach: f64, max_weight: u32) -> usize {
         self.fill_weights();
+        self.held.resize(self.rows.len(), None);
         let near = |row: &[Vec3]| {
             row.iter()
                 .map(|p| (p - origin).norm())
@@ -312,6 +443,7 @@ impl Wake {
                     self.weight.remove(k + 1);
                     self.weight[k] = 2 * w;
                     self.rows.remove(k + 1);
+                    self.held.remove(k + 1);
                     merges += 1;
                 }
                 k += 1;
@@ -357,6 +489,7 @@ impl Wake {
         {
             return Err("a wake row has the wrong length".into());
         }
+        self.check_held()?;
         let finite = self
             .rows
             .iter()
@@ -380,6 +513,7 @@ impl Wake {
         self.gamma = (1..rows.len()).map(|_| gamma_te.to_vec()).collect();
         self.weight = self.gamma.iter().map(|_| 1).collect();
         self.rows = rows.into();
+        self.held.clear();
         self.shed = self.gamma.len() as u64;
         self.closed = true;
     }
@@ -389,6 +523,7 @@ impl Wake {
         self.gamma.clear();
         self.weight.clear();
         self.rows.clear();
+        self.held.clear();
         self.shed = 0;
         self.closed = false;
     }
@@ -742,6 +877,72 @@ mod tests {
         let direct = crate::kernel::induced(&[Vec3::new(0.4, 0.3, 0.2)], &set, 0.0)[0];
         let field = w.field().induced(&[Vec3::new(0.4, 0.3, 0.2)], 0.0)[0];
         assert!((direct - field).norm() < 1e-12 * direct.norm());
+    }
+
+    /// Multi-rate convection: near rows are evaluated every step, a row between
+    /// ring rows of weight w every w steps (what it is given never w steps old;
+    /// once more at the start, when nothing is held) and one in w of those at
+    /// each step (reference: the rule of [`Wake::due_rows`]
+    /// counted over 64 steps of a still wake); what is held is what was
+    /// evaluated, and shedding and merging keep it with its row.
+    #[test]
+    fn far_rows_are_evaluated_at_their_rate_staggered() {
+        let mut w = wake(12);
+        w.coarsen(&Vec3::new(0.0, 0.5, 0.0), 0.5, 8);
+        let rows = w.rows.len();
+        let rates: Vec<u32> = (0..rows).map(|j| w.rate(j, 16)).collect();
+        assert!(rates[0] == 1 && rates.iter().any(|&m| m >= 4), "{rates:?}");
+        let mut counts = vec![0u32; rows];
+        let mut last = vec![0u32; rows];
+        for step in 1..=64u32 {
+            let due = w.due_rows(16);
+            let fresh: Vec<Vec3> = due
+                .iter()
+                .enumerate()
+                .filter(|(_, d)| **d)
+                .flat_map(|(j, _)| vec![Vec3::new(j as f64, step as f64, 0.0); w.n_vertices])
+                .collect();
+            let v = w.hold(&due, &fresh, 16);
+            for j in 0..rows {
+                if due[j] {
+                    counts[j] += 1;
+                    last[j] = step;
+                }
+                // the velocity given is that of the row's last evaluation
+                assert_eq!(
+                    v[j * w.n_vertices],
+                    Vec3::new(j as f64, last[j] as f64, 0.0)
+                );
+                assert!(step - last[j] < rates[j], "row {j} held too long");
+            }
+            let weight2: usize = (1..rows).filter(|&j| rates[j] == 2 && due[j]).count();
+            let of_weight2 = (1..rows).filter(|&j| rates[j] == 2).count();
+            // after the first evaluation of each, which finds nothing held
+            if step > 1 {
+                assert!(
+                    weight2 * 2 <= of_weight2 + 1,
+                    "step {step}: {weight2} of {of_weight2}"
+                );
+            }
+        }
+        for j in 0..rows {
+            let expected = 64 / rates[j];
+            assert!(
+                (expected..=expected + 1).contains(&counts[j]),
+                "row {j} of rate {}: {} evaluations",
+                rates[j],
+                counts[j]
+            );
+        }
+        // a new row and a merge keep the held velocities with their rows
+        let held: Vec<_> = w.held.iter().cloned().collect();
+        let row0 = w.rows[0].clone();
+        w.shed(row0, vec![2.0; 3], 0, 0.0);
+        assert_eq!(w.held.len(), w.rows.len());
+        assert!(w.held[0].is_none() && w.held.iter().skip(1).eq(held.iter()));
+        w.coarsen(&Vec3::new(0.0, 0.5, 0.0), 0.5, 8);
+        assert_eq!(w.held.len(), w.rows.len());
+        assert!(w.check(3).is_ok());
     }
 
     /// A row shorter than the minimum is not shed: the newest ring row is

@@ -32,7 +32,7 @@ use crate::treecode::{Forest, Tree};
 use nalgebra::{DMatrix, DVector, Dyn, Matrix3, LU};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 use std::time::{Duration, Instant};
 
 /// Solver settings (FMU parameters).
@@ -256,6 +256,10 @@ pub struct Simulation {
     /// cache. Not serialised.
     #[serde(skip)]
     wake_blocks: Vec<(BlockKey, Field, Arc<Tree>)>,
+    /// What depends on the lattice alone ([`LatticeParts`]), made once; not
+    /// serialised (a function of the lattice).
+    #[serde(skip)]
+    parts: OnceLock<Arc<LatticeParts>>,
     gamma: Vec<f64>,
     sigma: Vec<f64>,
     /// Deflections of the last solve (for d delta/dt).
@@ -279,6 +283,16 @@ pub struct Simulation {
     /// not at every step while the flight stays where it applies.
     #[serde(skip)]
     warned: Vec<String>,
+}
+
+/// What the steps need that depends on the lattice alone, made once per
+/// simulation instead of at every step or ring rebuild.
+#[derive(Debug)]
+struct LatticeParts {
+    /// The lifting surfaces (encounter core, 3.3.6).
+    surfaces: Surfaces,
+    /// How the strips' wakes join ([`Lattice::te_vertices`]).
+    te_vertices: (Vec<[usize; 2]>, usize),
 }
 
 /// What the solver keeps between steps (not part of the state: a function of it,
@@ -424,6 +438,11 @@ const THETA_WING_AT_WAKE_MAX: f64 = 0.4;
 /// of uniform strength, so merging it changes nothing but rounding.
 const COARSEN_SPANS: f64 = 3.0;
 const COARSEN_MAX_WEIGHT: u32 = 16;
+/// Multi-rate convection of the free wake in the fast evaluation
+/// ([`Wake::due_rows`]): a vertex row between merged ring rows of weight w has
+/// its induced velocity evaluated every min(w, CONVECTION_MAX_RATE) steps and
+/// held in between (measured in docs/performance.md).
+const CONVECTION_MAX_RATE: u32 = 16;
 /// Ring rows per block of a rigid wake's treecodes ([`Wake::blocks`]): per step
 /// the newest and the oldest block are rebuilt, the others kept.
 const WAKE_BLOCK_ROWS: usize = 8;
@@ -521,6 +540,7 @@ impl Simulation {
             cache: None,
             wake_forest: None,
             wake_blocks: Vec::new(),
+            parts: OnceLock::new(),
             gamma: Vec::new(),
             sigma: Vec::new(),
             deflections: vec![0.0; n],
@@ -867,8 +887,14 @@ impl Simulation {
         {
             return bad(format!("compressibility stretch {stretch:?}"));
         }
-        let expected = Rings::stretched(&self.lattice, corners, &self.te_offsets, stretch)?
-            .with_encounter(self.near_wake_encounter());
+        let expected = Rings::stretched(
+            &self.lattice,
+            corners,
+            &self.te_offsets,
+            stretch,
+            &self.parts().te_vertices,
+        )?
+        .with_encounter(self.near_wake_encounter());
         // The layout must be this lattice's and every number finite; without a
         // deformation the geometry must also be what the lattice, the deflections and
         // the trailing-edge offsets give, to 1e-9 of the aircraft's size: not bitwise,
@@ -1264,8 +1290,7 @@ impl Simulation {
             .unzip();
         let rings = self.rings();
         let mut m = self.cache().matrix.clone();
-        let surfaces = self.encounter();
-        let encounter = surfaces.as_ref().map(|s| (s, self.settings.k_encounter));
+        let encounter = self.encounter().map(|s| (s, self.settings.k_encounter));
         influence::add_wake_columns(&mut m, rings, &free, self.settings.k_wake, encounter);
         // the attached edges cancel the trailing-edge rings' back segments, which
         // the matrix holds without core (wake module doc)
@@ -1337,8 +1362,14 @@ impl Simulation {
     /// preconditioner of [`Self::solve_gamma`].
     fn build_rings_from(&mut self, corners: Vec<[Vec3; 4]>, refactor: bool) -> Result<()> {
         self.rings = Some(
-            Rings::stretched(&self.lattice, corners, &self.te_offsets, self.stretch)?
-                .with_encounter(self.near_wake_encounter()),
+            Rings::stretched(
+                &self.lattice,
+                corners,
+                &self.te_offsets,
+                self.stretch,
+                &self.parts().te_vertices,
+            )?
+            .with_encounter(self.near_wake_encounter()),
         );
         self.ring_deflections = self.deflections.clone();
         let deformed = self.deformation.is_some();
@@ -1367,10 +1398,14 @@ impl Simulation {
         let corners = (0..self.lattice.panels.len())
             .map(|i| self.lattice.deflected_corners(i, deflections))
             .collect();
-        Ok(
-            Rings::stretched(&self.lattice, corners, &self.lu_te_offsets, self.stretch)?
-                .with_encounter(self.near_wake_encounter()),
-        )
+        Ok(Rings::stretched(
+            &self.lattice,
+            corners,
+            &self.lu_te_offsets,
+            self.stretch,
+            &self.parts().te_vertices,
+        )?
+        .with_encounter(self.near_wake_encounter()))
     }
 
     /// Brings the [`Cache`] to the current rings: built from scratch when there is
@@ -1543,14 +1578,24 @@ impl Simulation {
         }
     }
 
+    /// The lattice's [`LatticeParts`], made on first use.
+    fn parts(&self) -> &LatticeParts {
+        self.parts.get_or_init(|| {
+            Arc::new(LatticeParts {
+                surfaces: Surfaces::of(&self.lattice),
+                te_vertices: self.lattice.te_vertices(),
+            })
+        })
+    }
+
     /// The surfaces, when wake segments act on the surfaces other than their own
     /// with another core than on their own (k_encounter != k_wake, more than one
     /// surface): the inwash is then summed per shedding surface.
-    fn encounter(&self) -> Option<Surfaces> {
+    fn encounter(&self) -> Option<&Surfaces> {
         if self.lattice.wings.len() < 2 || self.settings.k_encounter == self.settings.k_wake {
             return None;
         }
-        Some(Surfaces::of(&self.lattice)).filter(|s| s.count > 1)
+        Some(&self.parts().surfaces).filter(|s| s.count > 1)
     }
 
     /// The encounter core of the trailing-edge rings' near wakes on the surfaces
@@ -1560,7 +1605,7 @@ impl Simulation {
         if self.lattice.wings.len() < 2 {
             return None;
         }
-        influence::NearWakeEncounter::of(&Surfaces::of(&self.lattice), self.settings.k_encounter)
+        influence::NearWakeEncounter::of(&self.parts().surfaces, self.settings.k_encounter)
     }
 
     /// The wake's sources of the inwash on the wing ([`Self::wake_induced`]): the
@@ -1794,7 +1839,7 @@ impl Simulation {
     fn wake_inwash(&self, points: &[Vec3], wake: &Inwash) -> (Vec<Vec3>, Vec<Vec3>) {
         let colloc = &self.rings().colloc;
         let all: Vec<Vec3> = colloc.iter().chain(points).copied().collect();
-        let surfaces = Surfaces::of(&self.lattice);
+        let surfaces = &self.parts().surfaces;
         let on_all: Vec<usize> = surfaces
             .of_panel
             .iter()
@@ -1899,28 +1944,51 @@ impl Simulation {
         }
     }
 
-    /// Velocities (earth frame) of the wake vertices at the current time.
-    fn wake_velocities(&self, flight: &FlightCondition) -> Result<Vec<Vec3>> {
-        let points = self.wake.vertices();
+    /// Velocities (earth frame) of the wake vertices at the current time: the
+    /// induced part evaluated at the rows due ([`Wake::due_rows`], every row in
+    /// the direct evaluation), held for the others ([`Wake::hold`]), plus the
+    /// uniform wind and the discrete gust at every vertex.
+    fn wake_velocities(&mut self, flight: &FlightCondition) -> Result<Vec<Vec3>> {
+        let all = self.wake.vertices();
         let wind = uniform_wind(&self.inputs);
         if !self.settings.free_wake {
-            return Ok(vec![wind; points.len()]);
+            return Ok(vec![wind; all.len()]);
         }
+        let max_rate = match self.evaluation {
+            Evaluation::Fast => CONVECTION_MAX_RATE,
+            Evaluation::Direct => 1,
+        };
+        let due = self.wake.due_rows(max_rate);
+        let fresh = self.induced_at_wake(&self.wake.vertices_of(&due), flight)?;
+        let mut out = self.wake.hold(&due, &fresh, max_rate);
+        for v in out.iter_mut() {
+            *v += wind;
+        }
+        // free-wake vertices see the discrete gust where they are
+        if self.gust_field.is_some() {
+            for (v, p) in out.iter_mut().zip(&all) {
+                *v += self.gust_at(p);
+            }
+        }
+        Ok(out)
+    }
+
+    /// Velocity (earth frame) the wing and the wake induce at the wake's
+    /// `points`, checked against a blow-up of the free wake.
+    fn induced_at_wake(&self, points: &[Vec3], flight: &FlightCondition) -> Result<Vec<Vec3>> {
         let wake = self.wake_sources(THETA_CONVECTION);
-        let vwing = self.wing_at_wake(&points);
+        let vwing = self.wing_at_wake(points);
         let vwake = match &wake {
             Sources::Forest(forest, theta) => forest.induced_growing(
-                &points,
+                points,
                 *theta,
                 &self.placement.r0,
                 self.lattice.reference.span,
                 THETA_CONVECTION_MAX,
             ),
-            _ => wake.induced(&points, self.settings.k_wake),
+            _ => wake.induced(points, self.settings.k_wake),
         };
-        let legs = self
-            .closure_sources()
-            .induced(&points, self.settings.k_wake);
+        let legs = self.closure_sources().induced(points, self.settings.k_wake);
         let limit = WAKE_BLOWUP * flight.airspeed;
         let mut out = Vec::with_capacity(points.len());
         for ((a, b), c) in vwing.iter().zip(&vwake).zip(&legs) {
@@ -1935,13 +2003,7 @@ impl Simulation {
                     flight.airspeed
                 )));
             }
-            out.push(v + wind);
-        }
-        // free-wake vertices see the discrete gust where they are
-        if self.gust_field.is_some() {
-            for (v, p) in out.iter_mut().zip(&points) {
-                *v += self.gust_at(p);
-            }
+            out.push(v);
         }
         Ok(out)
     }
