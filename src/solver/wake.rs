@@ -306,7 +306,7 @@ impl Wake {
                 let number = self.shed.saturating_sub(older);
                 m == 1
                     || held.is_none_or(|h| h.age >= m)
-                    || (self.clock + number / u64::from(m)) % u64::from(m) == 0
+                    || (self.clock + number / u64::from(m)).is_multiple_of(u64::from(m))
             })
             .collect()
     }

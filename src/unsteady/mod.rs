@@ -180,7 +180,9 @@ fn check_deformation(lattice: &Lattice, d: &Deformation) -> Result<()> {
 /// 1. convect the wake vertices with the velocity at t_n (free wake: wing-induced
 ///    with core k_wing eps, wake-induced with k_wake eps, plus the uniform wind and
 ///    the discrete gust where each vertex is; rigid wake: the uniform wind only;
-///    Eq. 3.23); the air mass, and the gust frozen in it, drifts with `wind_n/e/d`;
+///    Eq. 3.23; in the fast evaluation the induced part of the merged far rows is
+///    evaluated every few steps and held in between, [`CONVECTION_MAX_RATE`]);
+///    the air mass, and the gust frozen in it, drifts with `wind_n/e/d`;
 /// 2. move the aircraft, R0 += A_V V dt (Eq. 3.8, 3.9), attitude from the inputs;
 /// 3. attach a new wake row at the trailing-edge rings' back corners; the new ring
 ///    row carries the trailing-edge strengths of t_n (Kelvin); drop rows beyond
@@ -441,7 +443,12 @@ const COARSEN_MAX_WEIGHT: u32 = 16;
 /// Multi-rate convection of the free wake in the fast evaluation
 /// ([`Wake::due_rows`]): a vertex row between merged ring rows of weight w has
 /// its induced velocity evaluated every min(w, CONVECTION_MAX_RATE) steps and
-/// held in between (measured in docs/performance.md).
+/// held in between. Measured with every control moving, against the same fast
+/// run at the full rate: 5.7e-6 of the loads on the transport (100 rows), 3.7e-6
+/// on a small wing (150 steps), the same for caps of 2 to 32 (the treecode's
+/// change of target groups, not the lag); 2 w gave 8.9e-6 and 4 w 1e-5. It saves
+/// a sixth of the convection (the far rows are the cheap ones;
+/// docs/performance.md).
 const CONVECTION_MAX_RATE: u32 = 16;
 /// Ring rows per block of a rigid wake's treecodes ([`Wake::blocks`]): per step
 /// the newest and the oldest block are rebuilt, the others kept.

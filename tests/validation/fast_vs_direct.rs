@@ -1,6 +1,7 @@
 //! The fast evaluation (vectorised sums, structured wake segments, treecodes for
 //! the wake and for the wing at the wake, a rigid wake's block trees kept between
-//! steps, the old wake coarsened) against the reference of the same solver, the
+//! steps, the old wake coarsened and convected at a lower rate) against the
+//! reference of the same solver, the
 //! straightforward direct sum over every segment of the full-rate, uncoarsened
 //! wake (`Evaluation::Direct`, a second method of ours). The budget of every
 //! numerical shortcut together is 1e-4 of the loads (forces relative to the
@@ -8,7 +9,8 @@
 //! free and with a rigid wake:
 //! - one step from the same state (the transport at the FMU's defaults);
 //! - 150 steps with 100 wake rows and moving controls, the fast run's wake
-//!   coarsened, the direct one full, so coarsening is measured too;
+//!   coarsened and its merged rows convected at a lower rate, the direct one
+//!   full and at the full rate, so both are measured too;
 //! - the load change of a 1e-3 rad change of alpha within 1 % of the direct
 //!   sum's (finite-difference derivatives and oscillations stay smooth).
 //!
