@@ -455,7 +455,12 @@ fn validate(f: &AircraftFile, src: &Source<'_>) -> std::result::Result<(), Strin
         }
     }
     if f.wing.is_empty() {
-        return err(&root, "the aircraft has no [[wing]]".into());
+        return err(
+            &root,
+            "the aircraft has no lifting surface (no [[wing]]): nothing for the vortex \
+             lattice to solve"
+                .into(),
+        );
     }
     let mut panels: usize = 0;
     for (wi, w) in f.wing.iter().enumerate() {

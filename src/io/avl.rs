@@ -82,9 +82,15 @@ pub fn convert(text: &str, avl_dir: &Path, output_dir: &Path, label: &str) -> Re
     };
     let body = toml::to_string(&aircraft)
         .map_err(|e| Error::Other(format!("cannot write the aircraft TOML: {e}")))?;
+    let none = if aircraft.wing.is_empty() {
+        "# No lifting surface: the AVL file has no SURFACE (BODYs only, not modelled), so\n\
+         # there is nothing for the vortex lattice to solve.\n"
+    } else {
+        ""
+    };
     let toml = format!(
         "# Converted from the AVL file {label} by `uvlm import-avl`.\n\
-         # Section leading edges and chords are AVL's; sweep is of the quarter chord.\n{body}"
+         # Section leading edges and chords are AVL's; sweep is of the quarter chord.\n{none}{body}"
     );
     Ok(Conversion { toml, warnings })
 }
@@ -381,11 +387,11 @@ impl<'a> Parser<'a> {
             }
         }
         if surfaces.is_empty() {
-            return Err(Error::Input(format!(
-                "{}: no SURFACE found (a file of BODYs only has nothing for a vortex \
-                 lattice)",
+            self.warnings.push(format!(
+                "{}: no SURFACE: the aircraft has no lifting surface (its BODYs are not \
+                 modelled), so `uvlm steady`, `derivatives` and an FMU have nothing to solve",
                 self.label
-            )));
+            ));
         }
         Ok(AvlFile {
             title,
@@ -1359,8 +1365,25 @@ SECTION
             assert!(e.contains(needle), "expected \"{needle}\" in: {e}");
             assert!(e.contains("t.avl"), "{e}");
         }
+    }
+
+    /// A file of BODYs only imports (each BODY a warning) into an aircraft file that
+    /// says it has no lifting surface; loading it then stops with that message.
+    #[test]
+    fn body_only_imports_without_lifting_surface() {
         let body_only = "b\n0\n0 0 0\n1 1 1\n0 0 0\nBODY\nFuse\n12 1.0\n";
-        assert!(error_of(body_only).contains("no SURFACE"));
+        let c = convert(body_only, Path::new("."), Path::new("."), "t.avl").unwrap();
+        assert!(
+            c.warnings.iter().any(|w| w.contains("BODY \"Fuse\"")),
+            "{:?}",
+            c.warnings
+        );
+        assert!(c.warnings.iter().any(|w| w.contains("no lifting surface")));
+        assert!(c.toml.contains("# No lifting surface"), "{}", c.toml);
+        let e = crate::geometry::Aircraft::from_str(&c.toml, Path::new("."), "t.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("no lifting surface"), "{e}");
     }
 
     /// Keywords AVL reads that have no geometry here are warnings naming the line:

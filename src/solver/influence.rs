@@ -22,11 +22,12 @@ use crate::kernel::{self, Segments};
 use crate::lattice::Lattice;
 use crate::maths::bilinear;
 use crate::maths::Vec3;
-use crate::solver::sources::{eps_of, Surfaces};
+use crate::solver::sources::{eps_of, segment_distance, Surfaces};
 use nalgebra::{DMatrix, DVector, Dyn, LU};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
+use std::sync::Arc;
 
 /// The wing's vortex rings and collocation data, one entry per panel.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -51,11 +52,11 @@ pub struct Rings {
     /// none, the steady solution and the start of an unsteady one).
     #[serde(default)]
     pub te_offsets: Vec<[Vec3; 2]>,
-    /// Per ring, the `(ring, edge)` segments of the neighbouring strips that the
-    /// cut-off silences at the load points of its side b (index 0) and side a
-    /// (index 1) in the undeflected lattice ([`side_twins`]): left out of the loads.
+    /// What the loads leave out of the velocity at each ring's side load points
+    /// ([`SideLinks`]): a property of the undeflected lattice, computed once per
+    /// lattice and shared by every rebuild of its rings.
     #[serde(default)]
-    pub side_twins: Vec<[Vec<(usize, usize)>; 2]>,
+    pub side_links: Arc<SideLinks>,
     /// The encounter core of the near wakes where they act on other surfaces
     /// ([`NearWakeEncounter`]; None: the plain law everywhere).
     #[serde(default)]
@@ -197,7 +198,27 @@ impl Rings {
         te_offsets: &[[Vec3; 2]],
         stretch: Stretch,
     ) -> Result<Rings> {
+        let links = Arc::new(SideLinks::of(lattice));
+        Rings::stretched_linked(lattice, corners, te_offsets, stretch, links)
+    }
+
+    /// [`Rings::stretched`] with the lattice's [`SideLinks`] computed before
+    /// (`links` must be `SideLinks::of(lattice)`): what a simulation does on every
+    /// rebuild of its rings, e.g. when controls move.
+    pub fn stretched_linked(
+        lattice: &Lattice,
+        corners: Vec<[Vec3; 4]>,
+        te_offsets: &[[Vec3; 2]],
+        stretch: Stretch,
+        links: Arc<SideLinks>,
+    ) -> Result<Rings> {
         let n = lattice.panels.len();
+        if links.twins.len() != n || links.junctions.len() != n {
+            return Err(Error::Geometry(format!(
+                "side links of {} panels for {n} panels",
+                links.twins.len()
+            )));
+        }
         if corners.len() != n {
             return Err(Error::Geometry(format!(
                 "{} panel corner sets for {n} panels",
@@ -222,7 +243,7 @@ impl Rings {
             panel_corners: Vec::new(),
             stretch,
             te_offsets: te_offsets.to_vec(),
-            side_twins: Vec::new(),
+            side_links: links,
             encounter: None,
             te_anchors: Vec::with_capacity(lattice.strips.len()),
         };
@@ -245,7 +266,6 @@ impl Rings {
             rings.te_panel.push(strip.panels.end - 1);
         }
         let ring_of = ring_corners(lattice, &corners);
-        rings.side_twins = side_twins(lattice);
         for (i, (c, s)) in physical.iter().zip(&corners).enumerate() {
             let cross = (c[2] - c[0]).cross(&(c[1] - c[3]));
             let norm = cross.norm();
@@ -428,6 +448,36 @@ impl Rings {
         strip
     }
 
+    /// The velocity that the loads leave out at the load point of side b (`side`
+    /// 0) or a (1) of ring `i` with the strengths `gamma` ([`SideLinks`]): that of
+    /// its twins, and of its junction legs the part a Rankine core of their radius
+    /// removes, 1 - (d / r)^2 of their plain velocity within r (d the distance of
+    /// the point from the leg as it lies now). Zero where the ring has no links.
+    pub fn side_excluded(&self, i: usize, side: usize, gamma: &[f64]) -> Vec3 {
+        let links = &self.side_links;
+        let (Some(twins), Some(junctions)) = (links.twins.get(i), links.junctions.get(i)) else {
+            return Vec3::zeros();
+        };
+        let (point, _) = self.load_segments(i)[side + 1];
+        let plain = |j: usize, e: usize| {
+            let c = &self.corners[j];
+            (
+                kernel::segment(&point, &c[e], &c[(e + 1) % 4], gamma[j], 0.0),
+                c,
+            )
+        };
+        let twin: Vec3 = twins[side].iter().map(|&(j, e)| plain(j, e).0).sum();
+        let junction: Vec3 = junctions[side]
+            .iter()
+            .map(|&(j, e, r)| {
+                let (v, c) = plain(j, e);
+                let d = segment_distance(&point, &c[e], &c[(e + 1) % 4]);
+                v * (1.0 - (d / r).powi(2)).max(0.0)
+            })
+            .sum();
+        twin + junction
+    }
+
     /// Midpoint and vector of the bound (front) segment and of the two side
     /// segments of ring `i`: `[(front), (side b: front_b -> back_b), (side a:
     /// back_a -> front_a)]`. A trailing-edge ring's sides end at the trailing edge:
@@ -462,7 +512,31 @@ fn ring_corners(lattice: &Lattice, corners: &[[Vec3; 4]]) -> Vec<[Vec3; 4]> {
     ring_of
 }
 
-/// The segments that the cut-off of 3.3.6 silences at the side load points of the
+/// What the loads leave out of the velocity at the side load points of each ring
+/// (Katz-Plotkin side-segment forces, [`crate::solver::loads::compute`]), found once
+/// in the undeflected lattice: per ring and side (0: side b, 1: side a) the
+/// `(ring, edge)` segments of other strips lying on the same vortex line
+/// ([`side_twins`], left out entirely), and the `(ring, edge, radius)` side legs of
+/// other surfaces' strips that pass within a strip width of the load point
+/// ([`junction_legs`], seen through a Rankine core of that radius).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct SideLinks {
+    pub twins: Vec<[Vec<(usize, usize)>; 2]>,
+    pub junctions: Vec<[Vec<(usize, usize, f64)>; 2]>,
+}
+
+impl SideLinks {
+    /// The links of `lattice` (its strips' panel ranges must be valid).
+    pub fn of(lattice: &Lattice) -> SideLinks {
+        let reference: Vec<[Vec3; 4]> = lattice.panels.iter().map(|p| p.corners).collect();
+        let ring = ring_corners(lattice, &reference);
+        let twins = side_twins(lattice, &reference, &ring);
+        let junctions = junction_legs(lattice, &reference, &ring, &twins);
+        SideLinks { twins, junctions }
+    }
+}
+
+/// The twins of [`SideLinks`]: the segments that the cut-off of 3.3.6 silences at the side load points of the
 /// undeflected lattice, from the rings of the strips that share the edge: per ring,
 /// the `(ring, edge)` pairs (edge e runs from corner e to corner e + 1) at the load
 /// point of its side b (index 0) and of its side a (index 1). Strips share an edge
@@ -477,9 +551,11 @@ fn ring_corners(lattice: &Lattice, corners: &[[Vec3; 4]]) -> Vec<[Vec3; 4]> {
 /// (the mutual induction of lines standing for one vortex sheet): the loads leave
 /// them out ([`crate::solver::loads::compute`]), so they stay continuous in the
 /// deflection.
-pub fn side_twins(lattice: &Lattice) -> Vec<[Vec<(usize, usize)>; 2]> {
-    let reference: Vec<[Vec3; 4]> = lattice.panels.iter().map(|p| p.corners).collect();
-    let ring = ring_corners(lattice, &reference);
+fn side_twins(
+    lattice: &Lattice,
+    reference: &[[Vec3; 4]],
+    ring: &[[Vec3; 4]],
+) -> Vec<[Vec<(usize, usize)>; 2]> {
     let mut twins = vec![[Vec::new(), Vec::new()]; reference.len()];
     // within the cut-off of the segment a -> b and between its end points
     let silenced = |p: &Vec3, a: &Vec3, b: &Vec3| {
@@ -529,6 +605,95 @@ pub fn side_twins(lattice: &Lattice) -> Vec<[Vec<(usize, usize)>; 2]> {
         }
     }
     twins
+}
+
+/// The junction legs of [`SideLinks`]. Where a surface's side edge meets another
+/// surface's (a wing root on a lifting fuselage's side edge, a fin on it) without
+/// lying on it, e.g. a root chord inclined against a flat body, the two edges'
+/// chordwise vortex legs cross or run side by side at a distance that goes to zero
+/// where they meet, and a leg passing millimetres from the other's load point
+/// induces Gamma / (2 pi d) there (on `b737.avl`, whose inclined wing root meets
+/// the flat fuselage's edge at its leading edge, 2 mm): loads that diverge as the
+/// inclination goes to zero although the edges then coincide, where the twins of
+/// [`side_twins`] silence the pair. Physically the two legs are one line of
+/// vorticity, the junction, carrying their net circulation (the forces of both
+/// legs, rho Gamma V x dl, add to that of the net strength): a lattice resolves the
+/// velocity at a side leg only beyond the spacing of the chordwise vorticity it
+/// stands for, spread over the strips beside the leg, and no finer than the
+/// narrower of the two strips that meet there. So the side legs of another
+/// surface's ring j at a side load point of ring i are seen through a Rankine core
+/// of radius r = min(w_i, w_j) / 2, half the narrower of the two panels' spanwise
+/// widths (across their chords): the plain law beyond r, within r the plain
+/// velocity times (d / r)^2 (d the distance from the point to the segment), which
+/// is zero on the leg, as for twins, and continuous in the geometry. The next leg
+/// of either strip lies a whole strip width from the point, outside the core.
+/// Listed per ring and side: the `(ring, edge, r)` legs within 2 r of the load
+/// point in the undeflected lattice (so that moved controls stay inside the list's
+/// reach), the twins excluded. A lattice whose surfaces meet only along common
+/// edges (or not at all) has none, its loads unchanged.
+fn junction_legs(
+    lattice: &Lattice,
+    reference: &[[Vec3; 4]],
+    ring: &[[Vec3; 4]],
+    twins: &[[Vec<(usize, usize)>; 2]],
+) -> Vec<[Vec<(usize, usize, f64)>; 2]> {
+    // spanwise width: the side-to-side distance across the panel's chord
+    let width = |c: &[Vec3; 4]| {
+        let across = ((c[1] + c[2]) - (c[0] + c[3])) * 0.5;
+        let chord = ((c[3] + c[2]) - (c[0] + c[1])).normalize();
+        (across - chord * across.dot(&chord)).norm()
+    };
+    let w: Vec<f64> = reference.iter().map(width).collect();
+    // per strip: bounding box of its rings and its widest panel
+    let boxes: Vec<(Vec3, Vec3, f64)> = lattice
+        .strips
+        .iter()
+        .map(|strip| {
+            let mut lo = Vec3::repeat(f64::INFINITY);
+            let mut hi = Vec3::repeat(f64::NEG_INFINITY);
+            let mut wide = 0.0f64;
+            for i in strip.panels.clone() {
+                for p in &ring[i] {
+                    lo = lo.inf(p);
+                    hi = hi.sup(p);
+                }
+                wide = wide.max(w[i]);
+            }
+            (lo, hi, wide)
+        })
+        .collect();
+    let near = |s: usize, t: usize| {
+        let (a, b) = (&boxes[s], &boxes[t]);
+        let reach = a.2 + b.2;
+        (0..3).all(|k| a.0[k] <= b.1[k] + reach && b.0[k] <= a.1[k] + reach)
+    };
+    (0..reference.len())
+        .into_par_iter()
+        .map(|i| {
+            let s = lattice.panels[i].strip;
+            let mut out = [Vec::new(), Vec::new()];
+            for (side, (u, v)) in [(1, 2), (3, 0)].into_iter().enumerate() {
+                let p = (ring[i][u] + ring[i][v]) * 0.5;
+                let others = lattice
+                    .strips
+                    .iter()
+                    .enumerate()
+                    .filter(|&(t, strip)| strip.wing != lattice.strips[s].wing && near(s, t));
+                for (_, strip) in others {
+                    for j in strip.panels.clone() {
+                        let r = 0.5 * w[i].min(w[j]);
+                        for e in [1, 3] {
+                            let d = segment_distance(&p, &ring[j][e], &ring[j][(e + 1) % 4]);
+                            if d < 2.0 * r && !twins[i][side].contains(&(j, e)) {
+                                out[side].push((j, e, r));
+                            }
+                        }
+                    }
+                }
+            }
+            out
+        })
+        .collect()
 }
 
 /// Velocity per unit strength of the rings `cols` (with their near wakes) at

@@ -13,7 +13,6 @@
 
 use crate::flight::{g_to_b, FlightCondition};
 use crate::flight::{Air, HingeMoment, Loads};
-use crate::kernel;
 use crate::lattice::Lattice;
 use crate::maths::bilinear;
 use crate::maths::Vec3;
@@ -67,31 +66,21 @@ pub fn compute(
     let mut delta_cp = Vec::with_capacity(n);
     let mut f_total = Vec3::zeros();
     let mut m_total = Vec3::zeros();
-    // The velocity induced at the load point of side b (0) or a (1) of ring i by the
-    // neighbouring strip's segments that the cut-off silences there in the lattice
-    // as built ([`crate::solver::influence::side_twins`]): nothing while both sides
-    // lie as built, left out where a control has moved them apart, since their
-    // O(1/delta) induction is an artefact of lines standing for one vortex sheet (it
-    // gave control derivatives orders of magnitude off).
-    let twin_velocity = |i: usize, side: usize| -> Vec3 {
-        let Some(twins) = rings.side_twins.get(i) else {
-            return Vec3::zeros();
-        };
-        let (point, _) = rings.load_segments(i)[side + 1];
-        twins[side]
-            .iter()
-            .map(|&(j, e)| {
-                let c = &rings.corners[j];
-                kernel::segment(&point, &c[e], &c[(e + 1) % 4], gamma[j], 0.0)
-            })
-            .fold(Vec3::zeros(), |acc, v| acc + v)
-    };
+    // Left out of the velocity at the side load points ([`Rings::side_excluded`]):
+    // the segments of the neighbouring strip that the cut-off silences there in the
+    // lattice as built, nothing while both sides lie as built, left out where a
+    // control has moved them apart, since their O(1/delta) induction is an
+    // artefact of lines standing for one vortex sheet (it gave control derivatives
+    // orders of magnitude off); and other surfaces' legs meeting the side at a
+    // junction, through a core of the strip width.
     for i in 0..n {
         let segs = rings.load_segments(i);
         let net = gamma[i] - rings.upstream[i].map_or(0.0, |u| gamma[u]);
         let f_bound = velocity[3 * i].cross(&segs[0].1) * (rho * net);
-        let f_b = (velocity[3 * i + 1] - twin_velocity(i, 0)).cross(&segs[1].1) * (rho * gamma[i]);
-        let f_a = (velocity[3 * i + 2] - twin_velocity(i, 1)).cross(&segs[2].1) * (rho * gamma[i]);
+        let f_b = (velocity[3 * i + 1] - rings.side_excluded(i, 0, gamma)).cross(&segs[1].1)
+            * (rho * gamma[i]);
+        let f_a = (velocity[3 * i + 2] - rings.side_excluded(i, 1, gamma)).cross(&segs[2].1)
+            * (rho * gamma[i]);
         let f_un = match dsigma_dt {
             Some(d) => rings.normal[i] * (rho * rings.area[i] * d[i]),
             None => Vec3::zeros(),

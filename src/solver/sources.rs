@@ -59,8 +59,10 @@ pub const K_ENCOUNTER: f64 = 2.0;
 /// segment acts on the surface that shed it by the plain law and on the others
 /// with the encounter core. A surface is a lattice wing (both halves of a
 /// symmetric wing being one), and wings that touch (a panel corner of one within
-/// 1e-6 reference spans of one of the other: a fin on a tailplane, a winglet) are
-/// one surface: their trailing legs meet at the junction, where only their sum is
+/// 1e-6 reference spans of one of the other: a fin on a tailplane, a winglet; or a
+/// strip's leading- or trailing-edge corner that close to a strip side edge of the
+/// other: a wing root inclined against a body's side edge, touching it at one
+/// point) are one surface: their trailing legs meet at the junction, where only their sum is
 /// physical (the loading runs on across it), so a core on one of them alone
 /// would leave a spurious free vortex of the junction's strength next to the
 /// other's panels (measured on AVL's sample aircraft with a fin on its tailplane:
@@ -105,6 +107,34 @@ impl Surfaces {
                 let other = *seen.entry(key).or_insert(wing);
                 let (a, b) = (root(&mut group, wing), root(&mut group, other));
                 group[a.max(b)] = a.min(b);
+            }
+        }
+        // a strip's leading- or trailing-edge corner on another wing's strip side
+        // edge (a wing root whose chord is inclined against a flat body's side edge
+        // and meets it at one point only): the two wings' trailing legs meet there
+        let side_edges: Vec<(usize, Vec3, Vec3)> = lattice
+            .strips
+            .iter()
+            .flat_map(|strip| {
+                let (f, l) = (
+                    &lattice.panels[strip.panels.start].corners,
+                    &lattice.panels[strip.panels.end - 1].corners,
+                );
+                [(strip.wing, f[0], l[3]), (strip.wing, f[1], l[2])]
+            })
+            .collect();
+        for strip in &lattice.strips {
+            let (f, l) = (
+                &lattice.panels[strip.panels.start].corners,
+                &lattice.panels[strip.panels.end - 1].corners,
+            );
+            for c in [f[0], f[1], l[2], l[3]] {
+                for (w, a, b) in side_edges.iter().filter(|e| e.0 != strip.wing) {
+                    if segment_distance(&c, a, b) <= tol {
+                        let (x, y) = (root(&mut group, strip.wing), root(&mut group, *w));
+                        group[x.max(y)] = x.min(y);
+                    }
+                }
             }
         }
         // number the groups 0.. in order of their first wing
@@ -178,4 +208,16 @@ impl Surfaces {
         }
         out
     }
+}
+
+/// Distance from `p` to the segment `a -> b`.
+pub(crate) fn segment_distance(p: &Vec3, a: &Vec3, b: &Vec3) -> f64 {
+    let ab = b - a;
+    let l2 = ab.norm_squared();
+    let t = if l2 > 0.0 {
+        ((p - a).dot(&ab) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p - (a + ab * t)).norm()
 }

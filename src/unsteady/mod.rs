@@ -877,7 +877,7 @@ impl Simulation {
         // the state's own rings, so it stays bit-identical to the original).
         let layout = rings.upstream == expected.upstream
             && rings.te_panel == expected.te_panel
-            && rings.side_twins == expected.side_twins
+            && rings.side_links == expected.side_links
             && rings.te_offsets == self.te_offsets
             && rings.te_anchors.len() == rings.te_panel.len()
             && rings
@@ -1336,10 +1336,14 @@ impl Simulation {
     /// factored geometry was a deformed one; otherwise it is kept as the
     /// preconditioner of [`Self::solve_gamma`].
     fn build_rings_from(&mut self, corners: Vec<[Vec3; 4]>, refactor: bool) -> Result<()> {
-        self.rings = Some(
-            Rings::stretched(&self.lattice, corners, &self.te_offsets, self.stretch)?
-                .with_encounter(self.near_wake_encounter()),
-        );
+        let rings = Rings::stretched_linked(
+            &self.lattice,
+            corners,
+            &self.te_offsets,
+            self.stretch,
+            self.side_links(),
+        )?;
+        self.rings = Some(rings.with_encounter(self.near_wake_encounter()));
         self.ring_deflections = self.deflections.clone();
         let deformed = self.deformation.is_some();
         if refactor
@@ -1367,10 +1371,24 @@ impl Simulation {
         let corners = (0..self.lattice.panels.len())
             .map(|i| self.lattice.deflected_corners(i, deflections))
             .collect();
-        Ok(
-            Rings::stretched(&self.lattice, corners, &self.lu_te_offsets, self.stretch)?
-                .with_encounter(self.near_wake_encounter()),
-        )
+        Ok(Rings::stretched_linked(
+            &self.lattice,
+            corners,
+            &self.lu_te_offsets,
+            self.stretch,
+            self.side_links(),
+        )?
+        .with_encounter(self.near_wake_encounter()))
+    }
+
+    /// The lattice's [`influence::SideLinks`]: those of the current rings (every
+    /// rebuild shares them, they depend on the undeflected lattice only), computed
+    /// on the first build.
+    fn side_links(&self) -> Arc<influence::SideLinks> {
+        match &self.rings {
+            Some(r) => r.side_links.clone(),
+            None => Arc::new(influence::SideLinks::of(&self.lattice)),
+        }
     }
 
     /// Brings the [`Cache`] to the current rings: built from scratch when there is

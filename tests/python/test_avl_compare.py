@@ -214,7 +214,7 @@ def test_strips_as_avl(avl_file, tmp_path):
     require_inputs()
     strips, iysym = avl_strips(avl_file)
     if strips == 0:
-        pytest.skip(f"{avl_file.name} has no lifting surface")
+        pytest.skip(f"{avl_file.name} has no lifting surface (test_every_sample_file_imports)")
     import tomllib
 
     with open(import_avl(avl_file, tmp_path), "rb") as f:
@@ -222,6 +222,23 @@ def test_strips_as_avl(avl_file, tmp_path):
     ours = sum(sum(p["spanwise_panels"] for p in w["partition"]) * (2 if w["symmetric"] else 1)
                for w in wings)
     assert ours == strips * (2 if iysym == 1 else 1), f"{avl_file.name}: {ours} against AVL's {strips}"
+
+
+def test_every_sample_file_imports(tmp_path):
+    """All of AVL's sample files import. One without a lifting surface (BODYs only)
+    becomes an aircraft file that says so, and `uvlm steady` then stops with that
+    message instead of solving nothing."""
+    require_inputs()
+    files = sorted(RUNS.glob("*.avl"))
+    imported = [f for f in files if import_avl(f, tmp_path).is_file()]
+    assert len(imported) == len(files) == 30, f"{len(imported)} of {len(files)}"
+    for f in files:
+        toml = tmp_path / (f.stem + ".toml")
+        if "# No lifting surface" in toml.read_text():
+            r = subprocess.run([str(UVLM_BIN), "steady", toml, "--alpha", "2"],
+                               capture_output=True, text=True)
+            assert r.returncode != 0 and "no lifting surface" in r.stderr, r.stderr
+            assert "nan" not in r.stdout.lower()
 
 
 def table():

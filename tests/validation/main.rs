@@ -10,6 +10,7 @@ mod encounter;
 mod fast_vs_direct;
 mod gust;
 mod hinge;
+mod junction;
 mod kernel;
 mod sideslip;
 mod spanwise;
