@@ -70,8 +70,8 @@ NOT_ASSERTED = {
                                    "components (see the vanilla note)",
     ("supergee", "CL_delta_camber", 5.0): "as CL_alpha: the camber flap's wake at the tail",
     ("supergee", "Cm_delta_camber"): "as CL_alpha: the camber flap's wake at the tail",
-    ("longwing", "CL_delta_flap"): "+5.0 to +5.4 %: AVL's flap acts on whole panels "
-                                   "(control points aft of the hinge)",
+    ("longwing", "CL_delta_flap"): "+5.0 to +5.4 %: chordwise discretisation; both codes "
+                                   "rise towards one limit when refined (+1.9 % at 4x)",
     ("longwing", "Cl_delta_aileron"): "as CL_delta_flap",
 }
 
