@@ -295,6 +295,8 @@ struct LatticeParts {
     surfaces: Surfaces,
     /// How the strips' wakes join ([`Lattice::te_vertices`]).
     te_vertices: (Vec<[usize; 2]>, usize),
+    /// The side legs the loads leave out or core ([`influence::SideLinks`]).
+    side_links: Arc<influence::SideLinks>,
 }
 
 /// What the solver keeps between steps (not part of the state: a function of it,
@@ -895,12 +897,14 @@ impl Simulation {
         {
             return bad(format!("compressibility stretch {stretch:?}"));
         }
-        let expected = Rings::stretched(
+        let parts = self.parts();
+        let expected = Rings::stretched_linked(
             &self.lattice,
             corners,
             &self.te_offsets,
             stretch,
-            &self.parts().te_vertices,
+            &parts.te_vertices,
+            parts.side_links.clone(),
         )?
         .with_encounter(self.near_wake_encounter());
         // The layout must be this lattice's and every number finite; without a
@@ -911,7 +915,7 @@ impl Simulation {
         // the state's own rings, so it stays bit-identical to the original).
         let layout = rings.upstream == expected.upstream
             && rings.te_panel == expected.te_panel
-            && rings.side_twins == expected.side_twins
+            && rings.side_links == expected.side_links
             && rings.te_offsets == self.te_offsets
             && rings.te_anchors.len() == rings.te_panel.len()
             && rings
@@ -1369,16 +1373,16 @@ impl Simulation {
     /// factored geometry was a deformed one; otherwise it is kept as the
     /// preconditioner of [`Self::solve_gamma`].
     fn build_rings_from(&mut self, corners: Vec<[Vec3; 4]>, refactor: bool) -> Result<()> {
-        self.rings = Some(
-            Rings::stretched(
-                &self.lattice,
-                corners,
-                &self.te_offsets,
-                self.stretch,
-                &self.parts().te_vertices,
-            )?
-            .with_encounter(self.near_wake_encounter()),
-        );
+        let parts = self.parts();
+        let rings = Rings::stretched_linked(
+            &self.lattice,
+            corners,
+            &self.te_offsets,
+            self.stretch,
+            &parts.te_vertices,
+            parts.side_links.clone(),
+        )?;
+        self.rings = Some(rings.with_encounter(self.near_wake_encounter()));
         self.ring_deflections = self.deflections.clone();
         let deformed = self.deformation.is_some();
         if refactor
@@ -1406,12 +1410,14 @@ impl Simulation {
         let corners = (0..self.lattice.panels.len())
             .map(|i| self.lattice.deflected_corners(i, deflections))
             .collect();
-        Ok(Rings::stretched(
+        let parts = self.parts();
+        Ok(Rings::stretched_linked(
             &self.lattice,
             corners,
             &self.lu_te_offsets,
             self.stretch,
-            &self.parts().te_vertices,
+            &parts.te_vertices,
+            parts.side_links.clone(),
         )?
         .with_encounter(self.near_wake_encounter()))
     }
@@ -1592,6 +1598,7 @@ impl Simulation {
             Arc::new(LatticeParts {
                 surfaces: Surfaces::of(&self.lattice),
                 te_vertices: self.lattice.te_vertices(),
+                side_links: Arc::new(influence::SideLinks::of(&self.lattice)),
             })
         })
     }
