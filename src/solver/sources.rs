@@ -97,6 +97,10 @@ impl Surfaces {
             }
             i
         }
+        fn join(group: &mut [usize], a: usize, b: usize) {
+            let (a, b) = (root(group, a), root(group, b));
+            group[a.max(b)] = a.min(b);
+        }
         let tol = 1e-6 * lattice.reference.span;
         let mut seen: std::collections::HashMap<[i64; 3], usize> = Default::default();
         for p in &lattice.panels {
@@ -105,34 +109,31 @@ impl Surfaces {
                 let cell = c.map(|x| (x / tol).round() as i64);
                 let key = [cell.x, cell.y, cell.z];
                 let other = *seen.entry(key).or_insert(wing);
-                let (a, b) = (root(&mut group, wing), root(&mut group, other));
-                group[a.max(b)] = a.min(b);
+                join(&mut group, wing, other);
             }
         }
         // a strip's leading- or trailing-edge corner on another wing's strip side
         // edge (a wing root whose chord is inclined against a flat body's side edge
         // and meets it at one point only): the two wings' trailing legs meet there
-        let side_edges: Vec<(usize, Vec3, Vec3)> = lattice
+        // per strip its wing and the corners of its first and last panel
+        let ends: Vec<(usize, &[Vec3; 4], &[Vec3; 4])> = lattice
             .strips
             .iter()
-            .flat_map(|strip| {
-                let (f, l) = (
-                    &lattice.panels[strip.panels.start].corners,
-                    &lattice.panels[strip.panels.end - 1].corners,
-                );
-                [(strip.wing, f[0], l[3]), (strip.wing, f[1], l[2])]
+            .map(|strip| {
+                let first = &lattice.panels[strip.panels.start].corners;
+                let last = &lattice.panels[strip.panels.end - 1].corners;
+                (strip.wing, first, last)
             })
             .collect();
-        for strip in &lattice.strips {
-            let (f, l) = (
-                &lattice.panels[strip.panels.start].corners,
-                &lattice.panels[strip.panels.end - 1].corners,
-            );
+        let side_edges: Vec<(usize, Vec3, Vec3)> = ends
+            .iter()
+            .flat_map(|&(wing, f, l)| [(wing, f[0], l[3]), (wing, f[1], l[2])])
+            .collect();
+        for &(wing, f, l) in &ends {
             for c in [f[0], f[1], l[2], l[3]] {
-                for (w, a, b) in side_edges.iter().filter(|e| e.0 != strip.wing) {
+                for (w, a, b) in side_edges.iter().filter(|e| e.0 != wing) {
                     if segment_distance(&c, a, b) <= tol {
-                        let (x, y) = (root(&mut group, strip.wing), root(&mut group, *w));
-                        group[x.max(y)] = x.min(y);
+                        join(&mut group, wing, *w);
                     }
                 }
             }
