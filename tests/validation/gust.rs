@@ -10,7 +10,7 @@ use std::f64::consts::{FRAC_PI_2, PI, TAU};
 use uvlm::analysis::motion::harmonic_fit;
 use uvlm::flight::{Gust, GustShape, Inputs};
 use uvlm::lattice::Lattice;
-use uvlm::unsteady::{Settings, Simulation};
+use uvlm::unsteady::{Evaluation, Settings, Simulation};
 
 /// Kussner's function in the exponential approximation, s in semichords.
 fn kussner(s: f64) -> f64 {
@@ -306,7 +306,11 @@ fn turbulence_acts_like_the_body_motion_it_mirrors() {
 fn a_gust_frozen_in_the_air_drifts_with_the_wind() {
     // Flying at 30 m/s through still air into a gust 3 m ahead is flying at 20 m/s
     // over the ground against a 10 m/s headwind into the same gust: both meet the
-    // front after 0.1 s of flight through the air, and the loads agree.
+    // front after 0.1 s of flight through the air, and the loads agree. Both run
+    // the direct sum: the treecode's clusters and their acceptance follow the
+    // earth-frame positions, which differ between the two runs, and its
+    // approximations (within 1e-4 of the loads, tests/validation/fast_vs_direct.rs)
+    // would then differ by more than the rounding this test resolves.
     let l = crate::common::rectangle(6.0, 4, 8, "halfsine");
     let gust = Gust {
         shape: GustShape::OneMinusCosine,
@@ -326,6 +330,7 @@ fn a_gust_frozen_in_the_air_drifts_with_the_wind() {
             },
         )
         .unwrap();
+        sim.set_evaluation(Evaluation::Direct);
         sim.set_inputs(&inputs).unwrap();
         sim.initialize().unwrap();
         (0..40)
