@@ -83,13 +83,19 @@ pub struct Rings {
 /// step, is physical; src/solver/wake.rs): cored alone, the back edge left a
 /// spanwise vortex of the trailing-edge strength's core difference at the tail
 /// (the transport's settled Cn in sideslip 0.21 % off the steady solver's). On
-/// its own surface a near wake is plain, as the wing's rings are.
+/// its own surface, and on those touching it ([`Surfaces::touch`]), a near wake is
+/// plain, as the wing's rings are.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct NearWakeEncounter {
     /// Surface of each panel ([`Surfaces::of_panel`]).
     pub surface: Vec<usize>,
     /// Surface of each strip.
     pub strip_surface: Vec<usize>,
+    /// Which surfaces touch ([`Surfaces::touch`]): a near wake is plain on
+    /// its own surface and on those touching it (empty in states written before:
+    /// its own surface only).
+    #[serde(default)]
+    pub touch: Vec<Vec<bool>>,
     /// Core length of each strip's near wake on the other surfaces: its surface's
     /// [`Surfaces::eps`].
     pub eps: Vec<f64>,
@@ -101,9 +107,10 @@ impl NearWakeEncounter {
     /// The encounter of `surfaces` with core factor `k`; None with one surface or
     /// k = 0 (the plain law).
     pub fn of(surfaces: &Surfaces, k: f64) -> Option<NearWakeEncounter> {
-        (surfaces.count > 1 && k > 0.0).then(|| NearWakeEncounter {
+        (surfaces.any_apart() && k > 0.0).then(|| NearWakeEncounter {
             surface: surfaces.of_panel.clone(),
             strip_surface: surfaces.of_strip.clone(),
+            touch: surfaces.touch.clone(),
             eps: surfaces.of_strip.iter().map(|&t| surfaces.eps[t]).collect(),
             k,
         })
@@ -338,7 +345,9 @@ impl Rings {
         let (Some(e), Some(q)) = (&self.encounter, self.near_wake(s)) else {
             return Vec3::zeros();
         };
-        if e.strip_surface[s] == on {
+        let from = e.strip_surface[s];
+        let plain = e.touch.get(from).map_or(from == on, |row| row[on]);
+        if plain {
             return Vec3::zeros();
         }
         let core = e.k * e.eps[s];
@@ -1046,7 +1055,7 @@ pub fn add_wake_columns(
         .enumerate()
         .map(|(s, segs)| {
             let v = match encounter {
-                Some((surfaces, k_other)) => Surfaces::split_induced(
+                Some((surfaces, k_other)) => surfaces.split_induced(
                     &rings.colloc,
                     &surfaces.of_panel,
                     surfaces.of_strip[s],
@@ -1213,7 +1222,7 @@ mod tests {
                 v += kernel::segment(p, &q[2], &q[3], 1.0, 0.0);
                 for e in [1, 3] {
                     let (a, b) = (&q[e], &q[(e + 1) % 4]);
-                    v += if surfaces.of_panel[i] == t {
+                    v += if surfaces.plain(t, surfaces.of_panel[i]) {
                         kernel::segment(p, a, b, 1.0, 0.0)
                     } else {
                         kernel::segment(p, a, b, 2.0, core)
@@ -1224,7 +1233,7 @@ mod tests {
                 let scale = 1.0 + want.abs() + plain[(i, j)].abs();
                 assert!((m[(i, j)] - want).abs() <= 1e-10 * scale, "{i} {j}");
                 let d = (m[(i, j)] - plain[(i, j)]).abs();
-                if surfaces.of_panel[i] == t {
+                if surfaces.plain(t, surfaces.of_panel[i]) {
                     assert_eq!(d, 0.0, "own surface {i} {j}");
                 } else {
                     changed = changed.max(d / want.abs().max(1e-12));

@@ -56,25 +56,37 @@ pub fn eps_of(c: &[Vec3; 4]) -> f64 {
 pub const K_ENCOUNTER: f64 = 2.0;
 
 /// The lifting surfaces as the rule of 3.3.6 for wake segments sees them: a wake
-/// segment acts on the surface that shed it by the plain law and on the others
-/// with the encounter core. A surface is a lattice wing (both halves of a
-/// symmetric wing being one), and wings that touch (a panel corner of one within
-/// 1e-6 reference spans of one of the other: a fin on a tailplane, a winglet; or a
-/// strip's leading- or trailing-edge corner that close to a strip side edge of the
-/// other: a wing root inclined against a body's side edge, touching it at one
-/// point) are one surface: their trailing legs meet at the junction, where only their sum is
-/// physical (the loading runs on across it), so a core on one of them alone
-/// would leave a spurious free vortex of the junction's strength next to the
-/// other's panels (measured on AVL's sample aircraft with a fin on its tailplane:
-/// CY_beta changed sign at 10 deg, far from any wake crossing).
+/// segment acts on the surface that shed it, and on the surfaces touching that
+/// one, by the plain law and on the others with the encounter core. A surface is a
+/// lattice wing (both halves of a symmetric wing being one), or the wings that
+/// touch the same wings (a fin on a tailplane, touching each other and nothing
+/// else, act alike and are one surface). Two wings touch when
+/// a panel corner of one lies within 1e-6 reference spans of one of the other (a
+/// fin on a tailplane, a winglet) or a strip's leading- or trailing-edge corner
+/// lies that close to a strip side edge of the other (a wing root inclined against
+/// a body's side edge, touching it at one point): their trailing legs meet at the
+/// junction, where only their sum is physical (the loading runs on across it), so
+/// a core on one of them alone would leave a spurious free vortex of the
+/// junction's strength next to the other's panels (measured on AVL's sample
+/// aircraft with a fin on its tailplane: CY_beta changed sign at 10 deg, far from
+/// any wake crossing). Touching is a relation between two surfaces, not a
+/// grouping: a wing on a fuselage that carries a tailplane touches the fuselage,
+/// and its wake still meets the tailplane with the encounter core (grouped
+/// transitively, the whole of AVL's `b737.avl` was one surface and its wing's wake
+/// reached the tailplane by the plain law).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Surfaces {
     /// Surface of each panel.
     pub of_panel: Vec<usize>,
     /// Surface of each strip.
     pub of_strip: Vec<usize>,
+    /// Surface of each lattice wing.
+    pub of_wing: Vec<usize>,
     /// Number of surfaces.
     pub count: usize,
+    /// Whether surfaces t and u touch (`touch[t][u]`, symmetric, true on the
+    /// diagonal): a wake segment shed by t acts on u by the plain law.
+    pub touch: Vec<Vec<bool>>,
     /// The core length of each surface's wake where it acts on the others: the
     /// mean eps (Eq. 3.26) of its trailing-edge panels, which is its mean strip
     /// width unless these panels are longer than wide. One length for the whole
@@ -89,27 +101,31 @@ pub struct Surfaces {
 impl Surfaces {
     pub fn of(lattice: &crate::lattice::Lattice) -> Surfaces {
         let n = lattice.wings.len();
-        let mut group: Vec<usize> = (0..n).collect();
-        fn root(group: &mut [usize], mut i: usize) -> usize {
-            while group[i] != i {
-                group[i] = group[group[i]];
-                i = group[i];
-            }
-            i
+        let mut touch = vec![vec![false; n]; n];
+        for (t, row) in touch.iter_mut().enumerate() {
+            row[t] = true;
         }
-        fn join(group: &mut [usize], a: usize, b: usize) {
-            let (a, b) = (root(group, a), root(group, b));
-            group[a.max(b)] = a.min(b);
-        }
+        let mut join = |a: usize, b: usize| {
+            touch[a][b] = true;
+            touch[b][a] = true;
+        };
         let tol = 1e-6 * lattice.reference.span;
-        let mut seen: std::collections::HashMap<[i64; 3], usize> = Default::default();
+        let mut seen: std::collections::HashMap<[i64; 3], Vec<usize>> = Default::default();
         for p in &lattice.panels {
             let wing = lattice.strips[p.strip].wing;
             for c in &p.corners {
                 let cell = c.map(|x| (x / tol).round() as i64);
-                let key = [cell.x, cell.y, cell.z];
-                let other = *seen.entry(key).or_insert(wing);
-                join(&mut group, wing, other);
+                let wings = seen.entry([cell.x, cell.y, cell.z]).or_default();
+                if !wings.contains(&wing) {
+                    wings.push(wing);
+                }
+            }
+        }
+        for wings in seen.values() {
+            for (k, &a) in wings.iter().enumerate() {
+                for &b in &wings[k + 1..] {
+                    join(a, b);
+                }
             }
         }
         // a strip's leading- or trailing-edge corner on another wing's strip side
@@ -133,23 +149,29 @@ impl Surfaces {
             for c in [f[0], f[1], l[2], l[3]] {
                 for (w, a, b) in side_edges.iter().filter(|e| e.0 != wing) {
                     if segment_distance(&c, a, b) <= tol {
-                        join(&mut group, wing, *w);
+                        join(wing, *w);
                     }
                 }
             }
         }
-        // number the groups 0.. in order of their first wing
-        let mut number = vec![usize::MAX; n];
-        let mut count = 0;
-        let surface: Vec<usize> = (0..n)
-            .map(|w| {
-                let r = root(&mut group, w);
-                if number[r] == usize::MAX {
-                    number[r] = count;
-                    count += 1;
+        // wings that touch the same wings (each other among them) act alike: one
+        // surface, numbered 0.. in order of their first wing (a fin on a tailplane
+        // with nothing else: one surface, so one part of the wake to evaluate)
+        let wings = touch;
+        let mut first: Vec<usize> = Vec::new();
+        let surface: Vec<usize> = (0..wings.len())
+            .map(|w| match first.iter().position(|&f| wings[f] == wings[w]) {
+                Some(t) => t,
+                None => {
+                    first.push(w);
+                    first.len() - 1
                 }
-                number[r]
             })
+            .collect();
+        let count = first.len();
+        let touch: Vec<Vec<bool>> = first
+            .iter()
+            .map(|&a| first.iter().map(|&b| wings[a][b]).collect())
             .collect();
         let of_strip: Vec<usize> = lattice.strips.iter().map(|s| surface[s.wing]).collect();
         let mut sum = vec![(0.0, 0usize); count];
@@ -161,7 +183,9 @@ impl Surfaces {
         Surfaces {
             of_panel: lattice.panels.iter().map(|p| of_strip[p.strip]).collect(),
             of_strip,
+            of_wing: surface,
             count,
+            touch,
             eps: sum.iter().map(|(e, n)| e / *n.max(&1) as f64).collect(),
         }
     }
@@ -185,18 +209,31 @@ impl Surfaces {
         a.iter().zip(&b).map(|(a, b)| a * 2.0 - b).collect()
     }
 
+    /// Whether a wake segment shed by surface `from` acts on surface `on` by the
+    /// plain law (the same surface or one touching it, [`Surfaces::touch`]).
+    pub fn plain(&self, from: usize, on: usize) -> bool {
+        self.touch[from][on]
+    }
+
+    /// Whether some two surfaces do not touch: otherwise every wake segment acts
+    /// everywhere by the plain law and the encounter core changes nothing.
+    pub fn any_apart(&self) -> bool {
+        self.touch.iter().any(|row| row.iter().any(|&t| !t))
+    }
+
     /// Velocities at `points` (on the surfaces `on`) induced by segments shed by
     /// `surface`: `f(points, own)` evaluates them at the points of that surface
-    /// (`own`: its own core rule) and at all others (its encounter core), each
-    /// group in the order of `points`.
+    /// and of those touching it (`own`: its own core rule) and at all others (its
+    /// encounter core), each group in the order of `points`.
     pub fn split_induced(
+        &self,
         points: &[Vec3],
         on: &[usize],
         surface: usize,
         f: impl Fn(&[Vec3], bool) -> Vec<Vec3>,
     ) -> Vec<Vec3> {
         let (own, other): (Vec<usize>, Vec<usize>) =
-            (0..points.len()).partition(|&i| on[i] == surface);
+            (0..points.len()).partition(|&i| self.plain(surface, on[i]));
         let mut out = vec![Vec3::zeros(); points.len()];
         for (which, is_own) in [(own, true), (other, false)] {
             if which.is_empty() {

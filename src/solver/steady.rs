@@ -108,7 +108,7 @@ pub fn solve_with(
     let rings = Rings::stretched(lattice, corners, &[], stretch, &lattice.te_vertices())?;
     let kinematic = |p: &Vec3| crate::flight::air_velocity(inputs, &r_ref, &stretch.physical(p));
     let surfaces = Surfaces::of(lattice);
-    let encounter = (surfaces.count > 1 && k_encounter > 0.0).then_some((&surfaces, k_encounter));
+    let encounter = (surfaces.any_apart() && k_encounter > 0.0).then_some((&surfaces, k_encounter));
     let d = free_stream_direction(&flight);
     let length = WAKE_SPANS * lattice.reference.span;
     let (free, attached): (Vec<Segments>, Vec<Segments>) = strip_wakes(
@@ -145,7 +145,7 @@ pub fn solve_with(
     {
         let v_free = match encounter {
             Some((surfaces, k)) => {
-                Surfaces::split_induced(&points, &on, surfaces.of_strip[s], |p, own| {
+                surfaces.split_induced(&points, &on, surfaces.of_strip[s], |p, own| {
                     if own {
                         kernel::induced(p, free, 0.0)
                     } else {

@@ -1610,7 +1610,7 @@ impl Simulation {
         if self.lattice.wings.len() < 2 || self.settings.k_encounter == self.settings.k_wake {
             return None;
         }
-        Some(&self.parts().surfaces).filter(|s| s.count > 1)
+        Some(&self.parts().surfaces).filter(|s| s.any_apart())
     }
 
     /// The encounter core of the trailing-edge rings' near wakes on the surfaces
@@ -1819,8 +1819,9 @@ impl Simulation {
                 add(&mut v, free(w, &pe, k_own), legs);
             }
             Inwash::BySurface(parts) => {
+                let surfaces = &self.parts().surfaces;
                 for part in parts {
-                    let w = Surfaces::split_induced(&pe, on, part.surface, |p, is_own| {
+                    let w = surfaces.split_induced(&pe, on, part.surface, |p, is_own| {
                         let mut out = vec![Vec3::zeros(); p.len()];
                         if is_own {
                             add(

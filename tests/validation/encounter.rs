@@ -123,3 +123,68 @@ fn fmu_loads_are_continuous_while_the_wake_crosses_the_tail() {
     );
     assert!(cored < 0.1, "{cored:.3} of the median: {at}");
 }
+
+/// The aircraft of [`aircraft`] with a keel: a vertical flat plate under the wing's
+/// and the tailplane's root chords from the wing's quarter chord (where its root
+/// chord, at 2 deg incidence about the quarter chord, crosses z = 0) to the
+/// tailplane's trailing edge, touching the wing (its upper leading corner on the
+/// wing's root) and the
+/// tailplane (its upper trailing corner on the tailplane's root), as a lifting
+/// fuselage joins wing and tail.
+fn aircraft_with_keel() -> Lattice {
+    let text = std::fs::read_to_string("tests/data/tail_crossing.toml").unwrap();
+    let keel = r#"
+[[wing]]
+name = "keel"
+symmetric = false
+apex = [0.25, 0.0, -0.3]
+root_chord = 4.45
+incidence = 0.0
+root_airfoil = "flat"
+chordwise_panels = 16
+chordwise_spacing = "linear"
+
+  [[wing.partition]]
+  span = 0.3
+  taper = 1.0
+  sweep = 0.0
+  dihedral = 90.0
+  twist = 0.0
+  tip_airfoil = "flat"
+  spanwise_panels = 2
+  spanwise_spacing = "linear"
+"#;
+    let file = Aircraft::from_str(&(text + keel), Path::new("tests/data"), "keel.toml").unwrap();
+    Lattice::from_aircraft(&file).unwrap()
+}
+
+/// Touching is a relation between two surfaces, not a grouping: with a keel that
+/// touches both wing and tailplane, the wing's wake still meets the tailplane with
+/// the encounter core (grouped transitively the three were one surface and the
+/// wing's wake acted on the tail by the plain law). Reference as above, continuity
+/// of the derivatives while the wake sweeps through the tail, with a wider bound:
+/// 0.5 of the median, where the plain law between all surfaces (k_encounter 0)
+/// departs by 18. The worst departure with the core, 0.19 (Cn_delta_aileron between
+/// 0 and 1 deg), is not the tail's: there the wing's root wake leg, which the
+/// antisymmetric aileron leaves uncancelled, runs through the keel it touches
+/// (docs/validation.md, `b737.avl`: the wake legs leaving a junction).
+#[test]
+fn a_body_touching_wing_and_tail_leaves_the_encounter_between_them() {
+    let lattice = aircraft_with_keel();
+    let surfaces = uvlm::solver::sources::Surfaces::of(&lattice);
+    let wing = |name: &str| {
+        let w = lattice.wings.iter().position(|w| w.name == name).unwrap();
+        surfaces.of_wing[w]
+    };
+    let (w, t, k, f) = (wing("wing"), wing("tailplane"), wing("keel"), wing("fin"));
+    // the fin touches tailplane and keel as the tailplane does: one surface with it
+    assert_eq!(t, f);
+    assert_eq!(surfaces.count, 3);
+    assert!(surfaces.plain(w, k) && surfaces.plain(k, t) && surfaces.plain(k, w));
+    assert!(!surfaces.plain(w, t) && !surfaces.plain(t, w));
+    let (cored, at) = worst_departure(&derivative_sweep(&lattice, K_ENCOUNTER));
+    eprintln!(
+        "with the keel, k_encounter {K_ENCOUNTER}: worst departure {cored:.3} of the median ({at})"
+    );
+    assert!(cored < 0.5, "{cored:.3} of the median: {at}");
+}
