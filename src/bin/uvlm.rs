@@ -489,6 +489,14 @@ fn run(cli: Cli) -> Result<()> {
             let (aircraft, lattice) = load(&file)?;
             let state = state(&aircraft, &lattice, &flight, &air, [0.0; 3])?;
             let d = derivatives::steady_with(&lattice, &state, air.air(state.speed), k_encounter)?;
+            let inputs = state.inputs();
+            let sol = uvlm::solver::steady::solve_with(
+                &lattice,
+                &inputs,
+                air.air(state.speed),
+                k_encounter,
+            )?;
+            warn_unresolved_wakes(&lattice, &inputs, k_encounter, &sol.gamma)?;
             print_values(&d.values, json)
         }
         Command::Oscillation {
@@ -600,6 +608,7 @@ fn steady(
     }
     let sol =
         uvlm::solver::steady::solve_with(&lattice, &s.inputs(), air.air(s.speed), k_encounter)?;
+    warn_unresolved_wakes(&lattice, &s.inputs(), k_encounter, &sol.gamma)?;
     let l = &sol.loads;
     let values: Vec<(String, f64)> = l
         .values()
@@ -608,6 +617,20 @@ fn steady(
         .chain(history::hinge_values(&lattice, l))
         .collect();
     print_values(&values, json)
+}
+
+/// Warns on stderr of every wake that the steady solution cannot resolve
+/// ([`uvlm::solver::steady::unresolved_wakes`]).
+fn warn_unresolved_wakes(
+    lattice: &Lattice,
+    inputs: &uvlm::flight::Inputs,
+    k_encounter: f64,
+    gamma: &[f64],
+) -> Result<()> {
+    for w in uvlm::solver::steady::unresolved_wakes(lattice, inputs, k_encounter, gamma)? {
+        eprintln!("uvlm: warning: {w}");
+    }
+    Ok(())
 }
 
 /// `name value` lines, or one JSON object (full precision either way).

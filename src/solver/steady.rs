@@ -14,8 +14,8 @@ use crate::lattice::Lattice;
 use crate::maths::Vec3;
 use crate::solver::influence::{self, Rings, Stretch};
 use crate::solver::loads;
-use crate::solver::sources::Surfaces;
 pub use crate::solver::sources::K_ENCOUNTER;
+use crate::solver::sources::{segment_distance, Surfaces};
 use crate::solver::trefftz;
 
 /// Length of the steady wake in reference spans (3.3.5).
@@ -71,6 +71,156 @@ pub fn strip_wakes(
             (free.finish(), attached.finish())
         })
         .collect()
+}
+
+/// Spanwise width of the panel with corners `c`: the side-to-side distance across
+/// its chord.
+fn spanwise_width(c: &[Vec3; 4]) -> f64 {
+    let across = ((c[1] + c[2]) - (c[0] + c[3])) * 0.5;
+    let chord = ((c[3] + c[2]) - (c[0] + c[1])).normalize();
+    (across - chord * across.dot(&chord)).norm()
+}
+
+/// The velocity that the two trailing legs of strip `s`'s steady wake (along `d`
+/// over `length`, strength `g`) do not induce at points of other wings' panels,
+/// `(point index, velocity)` per affected point: `points` are the panels' points,
+/// `per_panel` of them per panel in the panels' order (1: collocation points, 3:
+/// load points), and the legs are seen there through a Rankine core of radius r,
+/// half the narrower of the point's panel and the strip's trailing-edge panel
+/// (widths across the chord): within r the plain velocity times (d / r)^2, zero on
+/// the leg and continuous in the geometry; beyond r the plain law. This is the rule
+/// of the junction legs of the rings ([`crate::solver::influence::SideLinks`]) for
+/// the wake: where a wing's root meets a body's side edge and the body runs on
+/// behind the wing's trailing edge, the root's trailing leg and the body's edge
+/// legs stand for one line of vorticity, and a lattice resolves the velocity near
+/// it only beyond its strips' widths. The steady wake, leaving along the free
+/// stream, crosses a flat edge at the angle of attack: within the panels'
+/// half-length it runs a distance of order (x - x_cross) sin alpha from their side
+/// load points, and its plain velocity there, Gamma / (2 pi d), made the loads
+/// jump with alpha (AVL's `d81.avl`, wing and fuselage alone: CL 31, 3.0, 1.7 at
+/// 1.9, 1.95, 2 deg against AVL's 0.73 at 2). A point half a strip width or more
+/// from the leg (a collocation or bound-segment load point beside its own strip's
+/// edge, every point of a wing that the wake does not pass) keeps the plain law.
+#[allow(clippy::too_many_arguments)]
+fn wake_junction_excluded(
+    lattice: &Lattice,
+    rings: &Rings,
+    points: &[Vec3],
+    per_panel: usize,
+    width: &[f64],
+    s: usize,
+    d: &Vec3,
+    length: f64,
+    g: f64,
+) -> Vec<(usize, Vec3)> {
+    let (a, b) = rings.back_corners(s);
+    let legs = [(b, b + d * length), (a + d * length, a)];
+    let wing = lattice.strips[s].wing;
+    let w_s = width[rings.te_panel[s]];
+    let mut out = Vec::new();
+    for (i, panel) in lattice.panels.iter().enumerate() {
+        if lattice.strips[panel.strip].wing == wing {
+            continue;
+        }
+        let r = 0.5 * width[i].min(w_s);
+        let first = per_panel * i;
+        for (k, p) in points[first..first + per_panel].iter().enumerate() {
+            let k = first + k;
+            for (la, lb) in &legs {
+                let dist = segment_distance(p, la, lb);
+                if dist < r {
+                    let v = kernel::segment(p, la, lb, g, 0.0);
+                    out.push((k, v * (1.0 - (dist / r).powi(2))));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The wakes that the steady solution `gamma` of `lattice` for `inputs` does not
+/// resolve: a strip's trailing leg that passes another wing's collocation point
+/// within the junction radius of [`wake_junction_excluded`] (half the narrower
+/// strip width), where it acts by the plain law (the two wings being one surface
+/// for the encounter core of 3.3.6 through their junctions, [`Surfaces`]), and
+/// induces there a velocity normal to the panel larger than the airspeed. The
+/// plain law's Gamma / (2 pi d) then dominates that row of the influence matrix
+/// and the solution jumps as the wake sweeps past the point with the angle of
+/// attack (AVL's `d81.avl`, whose wing root and twin fins stand on the lifting
+/// fuselage's side edge, the wing's root leg running 1.6 cm from a collocation
+/// point of a fin's root strip at 2 deg: CL -2.9 against AVL's 0.74). A tail whose
+/// root leg passes a fin on it closely but weakly (`ow.avl`, 1.7 cm, CL smooth in
+/// alpha) is not reported. One message per pair of wings, naming them, with the
+/// largest normal velocity over the airspeed and its distance; none in a lattice
+/// whose wakes pass the other surfaces farther or take the encounter core there.
+pub fn unresolved_wakes(
+    lattice: &Lattice,
+    inputs: &Inputs,
+    k_encounter: f64,
+    gamma: &[f64],
+) -> Result<Vec<String>> {
+    validate_inputs(lattice, inputs)?;
+    let flight = FlightCondition::of(inputs)?;
+    let corners = (0..lattice.panels.len())
+        .map(|i| lattice.deflected_corners(i, &inputs.deflections))
+        .collect();
+    let rings = Rings::stretched(
+        lattice,
+        corners,
+        &[],
+        Stretch::default(),
+        &lattice.te_vertices(),
+    )?;
+    let surfaces = Surfaces::of(lattice);
+    let encounter = surfaces.count > 1 && k_encounter > 0.0;
+    let d = free_stream_direction(&flight);
+    let length = WAKE_SPANS * lattice.reference.span;
+    let width: Vec<f64> = rings.panel_corners.iter().map(spanwise_width).collect();
+    // (shedding wing, other wing) -> (largest normal velocity / airspeed, distance)
+    let mut worst: std::collections::BTreeMap<(usize, usize), (f64, f64)> = Default::default();
+    for s in 0..rings.te_panel.len() {
+        let (a, b) = rings.back_corners(s);
+        let legs = [(b, b + d * length), (a + d * length, a)];
+        let wing = lattice.strips[s].wing;
+        let w_s = width[rings.te_panel[s]];
+        let g = gamma[rings.te_panel[s]];
+        for (i, panel) in lattice.panels.iter().enumerate() {
+            let other = lattice.strips[panel.strip].wing;
+            if other == wing || (encounter && surfaces.of_panel[i] != surfaces.of_strip[s]) {
+                continue;
+            }
+            let r = 0.5 * width[i].min(w_s);
+            let p = &rings.colloc[i];
+            for (la, lb) in &legs {
+                let dist = segment_distance(p, la, lb);
+                if dist < r {
+                    let vn = kernel::segment(p, la, lb, g, 0.0)
+                        .dot(&rings.normal[i])
+                        .abs()
+                        / flight.airspeed;
+                    let e = worst.entry((wing, other)).or_insert((0.0, dist));
+                    if vn > e.0 {
+                        *e = (vn, dist);
+                    }
+                }
+            }
+        }
+    }
+    Ok(worst
+        .into_iter()
+        .filter(|(_, (vn, _))| *vn > 1.0)
+        .map(|((w, o), (vn, dist))| {
+            format!(
+                "the steady wake of wing \"{}\" passes {dist:.2e} m from a collocation point of wing \
+                 \"{}\" and induces there {vn:.3} times the airspeed normal to the panel, by the plain \
+                 law (the two are one surface through their junctions, without the encounter core): \
+                 the lattice does not resolve this crossing, and the loads jump with the angle of \
+                 attack; do not use these results (move the surface or its junction, or refine its \
+                 strips there)",
+                lattice.wings[w].name, lattice.wings[o].name
+            )
+        })
+        .collect())
 }
 
 /// Steady (quasi-steady with the rates) solution of `lattice` for `inputs` in
@@ -133,6 +283,7 @@ pub fn solve_with(
     let gamma = influence::solve(&lu, &rhs)?;
 
     let points = loads::load_points(&rings);
+    let width: Vec<f64> = rings.panel_corners.iter().map(spanwise_width).collect();
     let wing = kernel::induced(&points, &rings.segments(&gamma), 0.0);
     let on = surfaces.of_load_points();
     let mut wake = vec![Vec3::zeros(); points.len()];
@@ -158,6 +309,24 @@ pub fn solve_with(
         let v_attached = kernel::induced(&points, attached, 0.0);
         for (w, (a, b)) in wake.iter_mut().zip(v_free.iter().zip(&v_attached)) {
             *w += a + b;
+        }
+        // the strip's trailing legs at other wings' load points where they act by
+        // the plain law: through the junction core
+        let plain = |k: usize| encounter.is_none() || on[k] == surfaces.of_strip[s];
+        for (k, v) in wake_junction_excluded(
+            lattice,
+            &rings,
+            &points,
+            3,
+            &width,
+            s,
+            &d,
+            length,
+            gamma[rings.te_panel[s]],
+        ) {
+            if plain(k) {
+                wake[k] -= v;
+            }
         }
     }
     let velocity: Vec<Vec3> = points

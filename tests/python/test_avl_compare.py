@@ -64,11 +64,15 @@ NOT_ASSERTED = {
                 "horseshoes) lowers the downwash at the tail (the vanilla note)",
     "CDi": "near-field induced drag of two force evaluations (AVL's own near-field and "
            "Trefftz-plane values differ by up to 12 %)",
-    "Cn_delta_rudder": "yaw of a rudder on a fin with a tail beside it; AVL rotates normals",
+    ("plane", "Cn_delta_rudder"): "+20 / +25 %: AVL's core between components (fin and "
+                                  "stab, joined, are two components in the file); with "
+                                  "them in one COMPONENT AVL agrees within 0.5 % "
+                                  "(test_against_avl_with_joined_components)",
     "Cn_delta_aileron": "adverse yaw of an aileron: a small difference of induced drags",
     ("supergee", "CL_alpha", 5.0): "the tail near the wing's wake plane: AVL's core between "
-                                   "components (see the vanilla note)",
-    ("supergee", "CL_delta_camber", 5.0): "as CL_alpha: the camber flap's wake at the tail",
+                                   "components; with wing and tail in one COMPONENT AVL "
+                                   "is within 2.0 % (test_against_avl_with_joined_components)",
+    ("supergee", "CL_delta_camber", 5.0): "as CL_alpha (+4.2 % against AVL with one COMPONENT)",
     ("supergee", "Cm_delta_camber"): "as CL_alpha: the camber flap's wake at the tail",
     ("longwing", "CL_delta_flap"): "+5.0 to +5.4 %: chordwise discretisation; both codes "
                                    "rise towards one limit when refined (+1.9 % at 4x)",
@@ -188,6 +192,65 @@ def test_against_avl(name, alpha, tmp_path):
     assert not bad, f"{name}.avl at alpha {alpha} deg:\n" + "\n".join(bad)
 
 
+# AVL's own variant of a file with surfaces in one COMPONENT (AVL's keyword; uvlm's
+# import ignores it, so uvlm's results are those of the file itself). Between
+# components AVL cores every horseshoe with 2 of its strip widths (VRCOREW); within
+# one component it does not. AVL's manual asks that surfaces which are joined be one
+# component; the files below leave fin and stab (plane) apart, and on supergee the
+# tail lies 0.9 below the wing's wake plane within that core. Per aircraft: the
+# surfaces put in one component and the quantities asserted against AVL so (at
+# both angles, with the tolerances of the suite). Measured on the files themselves
+# and on the variant (docs/validation.md): plane Cn_delta_rudder AVL 0.0354 /
+# 0.04265 (file / variant, 2 deg), uvlm 0.04263; supergee CL_alpha at 5 deg AVL
+# 5.194 / 5.256, uvlm 5.361; CL_delta_camber AVL 3.031 / 3.070, uvlm 3.199.
+JOINED = {
+    "plane": (["STAB", "FIN"], ["Cn_delta_rudder", "Cl_delta_rudder"]),
+    "supergee": (["Wing", "Stab", "Rudder"], ["CL", "CL_alpha", "CL_delta_camber"]),
+}
+
+
+def one_component(text, surfaces):
+    """The AVL file `text` with the SURFACEs named in `surfaces` given COMPONENT 1
+    (the keyword placed before the surface's first YDUPLICATE, SCALE, TRANSLATE,
+    ANGLE or SECTION)."""
+    import re
+
+    head, *parts = re.split(r"(?m)^SURFACE", text)
+    out = head
+    for part in parts:
+        if part.split("\n")[1].strip() in surfaces:
+            part, n = re.subn(r"(?m)^(YDUPLICATE|SCALE|TRANSLATE|ANGLE|SECTION)",
+                              r"COMPONENT\n1\n\1", part, count=1)
+            assert n == 1, part
+        out += "SURFACE" + part
+    return out
+
+
+@pytest.mark.parametrize("alpha", ALPHAS)
+@pytest.mark.parametrize("name", sorted(JOINED))
+def test_against_avl_with_joined_components(name, alpha, tmp_path):
+    """Where the file's AVL differs from uvlm by AVL's core between components, AVL
+    on the same file with the surfaces in one component agrees with uvlm within the
+    suite's tolerances: the difference is that core, not ours."""
+    require_inputs()
+    surfaces, keys = JOINED[name]
+    variant = tmp_path / f"{name}.avl"
+    variant.write_text(one_component((RUNS / f"{name}.avl").read_text(), surfaces))
+    for f in RUNS.glob("*.dat"):
+        (tmp_path / f.name).symlink_to(f)
+    ref = avl_results(variant, alpha)
+    got = uvlm_results(import_avl(variant, tmp_path), alpha)
+    assert got == uvlm_results(import_avl(RUNS / f"{name}.avl", tmp_path), alpha)
+    bad = []
+    for key in keys:
+        control = key.split("_delta_")[1] if "_delta_" in key else None
+        same = [v for k, v in ref.items() if control and k.endswith(f"_delta_{control}")]
+        rel, ab = tolerance(key, ref[key], same)
+        if not abs(got[key] - ref[key]) <= max(rel * abs(ref[key]), ab):
+            bad.append(f"{key}: uvlm {got[key]} AVL (one component) {ref[key]:.6g}")
+    assert not bad, f"{name}.avl at alpha {alpha} deg:\n" + "\n".join(bad)
+
+
 def avl_strips(avl_file):
     """AVL's number of spanwise strips of the whole aircraft (its surfaces and their
     YDUPLICATE images) and its iYsym."""
@@ -222,6 +285,36 @@ def test_strips_as_avl(avl_file, tmp_path):
     ours = sum(sum(p["spanwise_panels"] for p in w["partition"]) * (2 if w["symmetric"] else 1)
                for w in wings)
     assert ours == strips * (2 if iysym == 1 else 1), f"{avl_file.name}: {ours} against AVL's {strips}"
+
+
+# Sample files on which a steady wake acting by the plain law induces more than the
+# airspeed normal to another wing's panel near its collocation point, at 2 or 5 deg
+# (docs/validation.md): d81 (CL -2.9 against AVL's 0.74 at 2 deg) and d81t (the same
+# aircraft in a wind tunnel), ow at 2 deg.
+UNRESOLVED = {"d81": ALPHAS, "d81t": ALPHAS, "ow": [2.0]}
+
+
+@pytest.mark.parametrize("avl_file", sorted(RUNS.glob("*.avl")) if RUNS.is_dir() else [],
+                         ids=lambda p: p.stem)
+def test_unresolved_wakes_are_reported(avl_file, tmp_path):
+    """`uvlm steady` warns where its steady wake is not resolved, and only there: on
+    d81 (CL off AVL's by more than 100 % at both angles) and d81t (the same aircraft
+    in a wind tunnel: +11 % at 2 deg), and on no aircraft of the suite (which agree
+    with AVL)."""
+    require_inputs()
+    toml = import_avl(avl_file, tmp_path)
+    if "# No lifting surface" in toml.read_text():
+        pytest.skip("no lifting surface")
+    for alpha in ALPHAS:
+        r = subprocess.run([str(UVLM_BIN), "steady", toml, "--alpha", str(alpha),
+                            "--no-compressibility", "--json"], capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        warned = "does not resolve this crossing" in r.stderr
+        expected = alpha in UNRESOLVED.get(avl_file.stem, [])
+        assert warned == expected, f"{avl_file.name} at {alpha} deg: {r.stderr}"
+        if avl_file.stem == "d81":
+            cl, ref = json.loads(r.stdout)["CL"], avl_results(avl_file, alpha)["CL"]
+            assert abs(cl - ref) > abs(ref), (cl, ref)
 
 
 def test_every_sample_file_imports(tmp_path):

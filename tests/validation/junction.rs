@@ -67,3 +67,62 @@ fn inclined_root_converges_to_the_root_on_the_edge() {
     // no load spike where the legs meet
     assert!(peak < 1.1 * peak0, "peak delta_cp {peak} against {peak0}");
 }
+
+/// CL of the file with the body run on to twice its chord (behind the wing's
+/// trailing edge) and the wing's sections at 2 deg incidence against it, at angle
+/// of attack `alpha` [deg]: the wing's root trailing leg leaves its trailing edge
+/// 0.05 below the body's edge and, along the free stream, crosses it at a shallow
+/// angle.
+fn cl_body_behind(alpha: f64) -> f64 {
+    let text = std::fs::read_to_string(FILE).unwrap();
+    let text = text
+        .replace("0.0 0.0 0.0 2.5 0.0 3 1.0", "0.0 0.0 0.0 5.0 0.0 3 1.0")
+        .replace("0.0 1.0 0.0 2.5 0.0 3 1.0", "0.0 1.0 0.0 5.0 0.0 3 1.0")
+        .replace("1.0 1.0 0.0 1.5 0.0", "1.0 1.0 0.0 1.5 2.0")
+        .replace("1.3 5.0 0.0 0.9 0.0", "1.3 5.0 0.0 0.9 2.0");
+    let c = uvlm::io::avl::convert(&text, Path::new("."), Path::new("."), "t.avl").unwrap();
+    let aircraft = Aircraft::from_str(&c.toml, Path::new("."), "t.toml").unwrap();
+    let lattice = Lattice::from_aircraft(&aircraft).unwrap();
+    let mut inputs = Inputs::at_rest(lattice.controls.len());
+    let a = alpha.to_radians();
+    inputs.velocity = [30.0 * a.cos(), 0.0, 30.0 * a.sin()];
+    let s = uvlm::solver::steady::solve(&lattice, &inputs, 1.225).unwrap();
+    assert!(uvlm::solver::steady::unresolved_wakes(
+        &lattice,
+        &inputs,
+        uvlm::solver::steady::K_ENCOUNTER,
+        &s.gamma
+    )
+    .unwrap()
+    .is_empty());
+    s.loads.cl
+}
+
+/// Reference: the linearity of the steady lattice in the angle of attack (the
+/// only nonlinearity is the wake's direction, smooth and O(alpha^2)). A wing's
+/// steady wake crossing a body's side edge behind the wing (the root inclined
+/// against the edge, the body running on) passes the body's side load points at a
+/// distance ~ (x - x_cross) sin alpha; by the plain law CL went 0.263, 0.174, 0.014,
+/// -0.340, -1.655, 7.81 from 3.8 to 4.3 deg. With the junction core carried on to
+/// the wake's legs ([`uvlm::solver::steady`]) CL rises by 0.0105-0.0113 per 0.1
+/// deg from 3 to 5 deg; the core's law is continuous but not smooth at its radius,
+/// so where a leg enters a core the second difference reaches 12 % of the first (at
+/// 4.8 deg; 3 % at 3.5), against 100 times the first before.
+#[test]
+fn wake_crossing_a_body_edge_leaves_cl_linear_in_alpha() {
+    let alphas: Vec<f64> = (0..=20).map(|k| 3.0 + 0.1 * k as f64).collect();
+    let cl: Vec<f64> = alphas.iter().map(|&a| cl_body_behind(a)).collect();
+    for (a, c) in alphas.iter().zip(&cl) {
+        println!("alpha {a:.1} deg: CL {c:.6}");
+    }
+    for k in 1..cl.len() - 1 {
+        let first = 0.5 * (cl[k + 1] - cl[k - 1]);
+        let second = cl[k + 1] - 2.0 * cl[k] + cl[k - 1];
+        assert!(first > 0.0, "CL falls at {} deg", alphas[k]);
+        assert!(
+            second.abs() < 0.2 * first,
+            "CL not linear at {} deg: second difference {second:e}, first {first:e}",
+            alphas[k]
+        );
+    }
+}
