@@ -153,6 +153,8 @@ fn wake_junction_excluded(
 /// alpha) is not reported. One message per pair of wings, naming them, with the
 /// largest normal velocity over the airspeed and its distance; none in a lattice
 /// whose wakes pass the other surfaces farther or take the encounter core there.
+/// Distances are those of the physical lattice (no compressibility stretch), with
+/// the deflections of `inputs`.
 pub fn unresolved_wakes(
     lattice: &Lattice,
     inputs: &Inputs,
