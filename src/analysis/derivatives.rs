@@ -165,6 +165,50 @@ fn central(
         .collect())
 }
 
+/// How far the steady lift of `lattice` is from smooth in alpha about `state`: the
+/// one-sided differences of CL over the [`ANGLE_STEP`] below and above, and their
+/// mismatch |d+ - d-| / max(|d+|, |d-|). A lattice whose wakes and junctions it
+/// resolves gives loads smooth in alpha: the mismatch is then of the order of
+/// ANGLE_STEP times CL''/CL_alpha (below 1e-2 on every aircraft of the AVL
+/// comparison, docs/validation.md). A wake leg or a junction passing a collocation
+/// point closer than its strips resolve makes CL jump as it sweeps past, and the
+/// mismatch is of order one (AVL's `d81.avl`: CL 32.5, 1.09, -0.45 at 1.9, 1.95,
+/// 2 deg). Near such a crossing the lift may also be smooth but steep: see
+/// [`lift_slope_limit`].
+pub fn lift_smoothness(
+    lattice: &Lattice,
+    state: &State,
+    air: impl Into<Air>,
+    k_encounter: f64,
+) -> Result<(f64, f64, f64)> {
+    let air = air.into();
+    let cl = |h: f64| -> Result<f64> {
+        let s = Variable::Alpha.perturbed(state, lattice, h);
+        Ok(steady::solve_with(lattice, &s.inputs(), air, k_encounter)?
+            .loads
+            .cl)
+    };
+    let (mid, (below, above)) = rayon::join(
+        || cl(0.0),
+        || rayon::join(|| cl(-ANGLE_STEP), || cl(ANGLE_STEP)),
+    );
+    let (mid, below, above) = (mid?, below?, above?);
+    let (down, up) = (mid - below, above - mid);
+    let mismatch = (up - down).abs() / up.abs().max(down.abs()).max(f64::MIN_POSITIVE);
+    Ok((down, up, mismatch))
+}
+
+/// An upper bound of |CL_alpha| [1/rad] for `lattice`: twice thin-airfoil theory's
+/// 2 pi on all of its planform (the panels' areas projected on the aircraft's x-y
+/// plane) over the reference area. A finite wing's slope is below 2 pi on its own
+/// area, and wings in each other's downwash lift less, not more; the factor two
+/// leaves room for a wall or ground plane (an image of the lattice). A slope beyond
+/// it is a crossing the lattice does not resolve, not lift.
+pub fn lift_slope_limit(lattice: &Lattice) -> f64 {
+    let planform: f64 = lattice.panels.iter().map(|p| p.area_vector().z.abs()).sum();
+    4.0 * std::f64::consts::PI * planform / lattice.reference.area
+}
+
 /// Quasi-steady derivatives of CL CD CY Cl Cm Cn with respect to the nondimensional
 /// body rate `axis` (0: p b/2V, 1: q c/2V, 2: r b/2V) about `state`.
 pub fn rate(
