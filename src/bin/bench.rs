@@ -27,6 +27,14 @@ struct Args {
     /// Aircraft folder.
     #[arg(long, default_value = "aircraft")]
     aircraft: PathBuf,
+    /// Writes every step of case 5 (fixed controls) to this CSV: wall, process CPU
+    /// (all threads) and calling thread's CPU time, the cost breakdown, the ring
+    /// rows held, the vertex rows evaluated, and prints the slowest steps.
+    #[arg(long)]
+    per_step: Option<PathBuf>,
+    /// Wake models of case 5 (free, rigid).
+    #[arg(long, value_delimiter = ',', default_values_t = [String::from("free"), String::from("rigid")])]
+    wakes: Vec<String>,
 }
 
 fn lattice(dir: &Path, name: &str) -> Lattice {
@@ -51,6 +59,120 @@ fn cpu_time() -> Duration {
     unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) };
     let t = |v: libc::timeval| Duration::new(v.tv_sec as u64, v.tv_usec as u32 * 1000);
     t(u.ru_utime) + t(u.ru_stime)
+}
+
+/// CPU time of the calling thread.
+fn thread_cpu_time() -> Duration {
+    // SAFETY: clock_gettime only writes the struct it is given.
+    let mut t: libc::timespec = unsafe { std::mem::zeroed() };
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) };
+    Duration::new(t.tv_sec as u64, t.tv_nsec as u32)
+}
+
+/// One step of a traced run ([`Args::per_step`]).
+struct Traced {
+    wall: Duration,
+    cpu: Duration,
+    thread: Duration,
+    /// Influence, solve, wake inwash, wake convection, loads.
+    parts: [Duration; 5],
+    ring_rows: usize,
+    due_rows: usize,
+}
+
+fn parts(t: &StepTimings) -> [Duration; 5] {
+    [
+        t.influence,
+        t.solve,
+        t.wake_inwash,
+        t.wake_convection,
+        t.loads,
+    ]
+}
+
+/// Runs `steps` steps of `dt` at fixed `inputs`, recording each ([`Traced`]).
+fn traced(
+    lattice: Lattice,
+    settings: Settings,
+    steps: usize,
+    dt: f64,
+    inputs: &Inputs,
+) -> Vec<Traced> {
+    let free = settings.free_wake;
+    let mut sim = Simulation::new(lattice, settings).expect("settings");
+    sim.set_inputs(inputs).expect("inputs");
+    sim.initialize().expect("initialize");
+    sim.reset_timings();
+    (0..steps)
+        .map(|_| {
+            // the rows the multi-rate convection evaluates (its rate cap, 16)
+            let due_rows = if free {
+                sim.wake().due_rows(16).iter().filter(|d| **d).count()
+            } else {
+                0
+            };
+            let before = parts(sim.timings());
+            let (w, c, th) = (Instant::now(), cpu_time(), thread_cpu_time());
+            sim.step(dt).expect("step");
+            let (wall, cpu, thread) = (w.elapsed(), cpu_time() - c, thread_cpu_time() - th);
+            let after = parts(sim.timings());
+            Traced {
+                wall,
+                cpu,
+                thread,
+                parts: std::array::from_fn(|i| after[i] - before[i]),
+                ring_rows: sim.wake().ring_rows(),
+                due_rows,
+            }
+        })
+        .collect()
+}
+
+/// Writes a traced run and prints its percentiles and slowest steps.
+fn write_traced(out: &mut String, label: &str, t: &[Traced]) {
+    let q = |f: &dyn Fn(&Traced) -> Duration, p: f64| {
+        let v: Vec<Duration> = t.iter().map(f).collect();
+        quantile_ms(&v, p)
+    };
+    let line = |name: &str, f: &dyn Fn(&Traced) -> Duration| {
+        let (m, p) = (q(f, 0.5), q(f, 0.99));
+        println!(
+            "    {name}: median {m:.3}, p99 {p:.3}, p99/median {:.2}",
+            p / m
+        );
+    };
+    println!("case 5 traced ({label} wake, {} steps):", t.len());
+    line("wall", &|s| s.wall);
+    line("CPU all threads", &|s| s.cpu);
+    line("CPU calling thread", &|s| s.thread);
+    let mut order: Vec<usize> = (0..t.len()).collect();
+    order.sort_by(|a, b| t[*b].wall.cmp(&t[*a].wall));
+    println!("    slowest: step wall cpu thread | influence solve inwash convection loads | ring_rows due_rows");
+    for &k in order.iter().take(6) {
+        let s = &t[k];
+        let p: Vec<String> = s.parts.iter().map(|d| format!("{:.2}", ms(*d))).collect();
+        println!(
+            "      {k:4} {:.2} {:.2} {:.2} | {} | {} {}",
+            ms(s.wall),
+            ms(s.cpu),
+            ms(s.thread),
+            p.join(" "),
+            s.ring_rows,
+            s.due_rows
+        );
+    }
+    for (k, s) in t.iter().enumerate() {
+        let p: Vec<String> = s.parts.iter().map(|d| format!("{:.4}", ms(*d))).collect();
+        out.push_str(&format!(
+            "{label},{k},{:.4},{:.4},{:.4},{},{},{}\n",
+            ms(s.wall),
+            ms(s.cpu),
+            ms(s.thread),
+            p.join(","),
+            s.ring_rows,
+            s.due_rows
+        ));
+    }
 }
 
 /// Resident set size [MiB] of this process.
@@ -496,13 +618,42 @@ fn main() {
     if args.cases.contains(&6) {
         kernel_rate();
     }
-    if args.cases.contains(&5) {
+    if let (Some(path), true) = (&args.per_step, args.cases.contains(&5)) {
+        let l = transport();
+        let n_controls = l.controls.len();
+        let steps = scaled(300, args.scale);
+        let mut out = String::from(
+            "wake,step,wall_ms,cpu_ms,thread_ms,influence_ms,solve_ms,inwash_ms,convection_ms,loads_ms,ring_rows,due_rows\n",
+        );
+        for free_wake in [true, false] {
+            if !args.wakes.iter().any(|w| (w == "free") == free_wake) {
+                continue;
+            }
+            let settings = Settings {
+                free_wake,
+                ..Settings::default()
+            };
+            let t = traced(
+                l.clone(),
+                settings,
+                steps,
+                dt,
+                &flight(speed, 4.0, n_controls),
+            );
+            write_traced(&mut out, if free_wake { "free" } else { "rigid" }, &t);
+        }
+        std::fs::write(path, out).expect("per-step CSV");
+    }
+    if args.cases.contains(&5) && args.per_step.is_none() {
         // Case 5: the transport as the FMU runs it by default (steady start, 100
         // wake rows, 0.01 s steps), at alpha 4 deg so that the wing lifts.
         let l = transport();
         let n_controls = l.controls.len();
         let steps = scaled(300, args.scale);
         for free_wake in [true, false] {
+            if !args.wakes.iter().any(|w| (w == "free") == free_wake) {
+                continue;
+            }
             let settings = Settings {
                 free_wake,
                 ..Settings::default()

@@ -285,6 +285,29 @@ pub struct Simulation {
     /// not at every step while the flight stays where it applies.
     #[serde(skip)]
     warned: Vec<String>,
+    /// The influences of the first step's rings after a start, made at the start
+    /// ([`FirstStep`]). Not serialised: a cache (without it the first step
+    /// computes the same, bit for bit).
+    #[serde(skip)]
+    first_step: Option<Arc<FirstStep>>,
+}
+
+/// The rings of the first step after a start (closed at the trailing edge) with
+/// the trailing-edge offsets of a step of [`NOMINAL_STEP`] at the start's inputs,
+/// and their influence matrix, its LU factorisation and the wing's influence at
+/// the load points. The first step always factors its rings anew
+/// ([`Simulation::solve_gamma`]: the start's rings differ from every later step's
+/// by the trailing-edge rings) and builds the load points' influence for them;
+/// made at the start, they are taken from here when the step's rings are these,
+/// so the first step costs what the others do (docs/performance.md).
+#[derive(Debug)]
+struct FirstStep {
+    rings: Rings,
+    deflections: Vec<f64>,
+    te_offsets: Vec<[Vec3; 2]>,
+    matrix: DMatrix<f64>,
+    lu: Arc<LU<f64, Dyn, Dyn>>,
+    loads: Arc<PointInfluence>,
 }
 
 /// What the steps need that depends on the lattice alone, made once per
@@ -551,6 +574,7 @@ impl Simulation {
             wake_forest: None,
             wake_blocks: Vec::new(),
             parts: OnceLock::new(),
+            first_step: None,
             gamma: Vec::new(),
             sigma: Vec::new(),
             deflections: vec![0.0; n],
@@ -635,8 +659,58 @@ impl Simulation {
         self.stretch = Stretch::of(&self.lattice, air.beta());
         self.build_rings(true)?;
         self.start(&flight, &air)?;
+        self.first_step = self.prepare_first_step()?.map(Arc::new);
         self.started = true;
         Ok(self.loads.clone())
+    }
+
+    /// [`FirstStep`] for the state after a start, in the fast evaluation of an
+    /// undeformed lattice (None where the first step's rings are the start's).
+    /// The geometry as [`Self::advance`] makes it for a step of [`NOMINAL_STEP`]
+    /// at the current inputs.
+    fn prepare_first_step(&self) -> Result<Option<FirstStep>> {
+        if self.evaluation != Evaluation::Fast || self.deformation.is_some() {
+            return Ok(None);
+        }
+        let dt = NOMINAL_STEP;
+        let mut next = self.clone();
+        next.cache = None;
+        let a_v = body_to_earth(&next.inputs.attitude);
+        next.placement.r0 += a_v * Vec3::from(next.inputs.velocity) * dt;
+        next.placement.a_v = a_v;
+        next.time += dt;
+        let delta_dot: Vec<f64> = (next.inputs.deflections.iter().zip(&next.deflections))
+            .map(|(a, b)| (a - b) / dt)
+            .collect();
+        next.deflections = next.inputs.deflections.clone();
+        let corners = next.panel_corners();
+        let te_offsets = next.te_offsets_for(&corners, dt, &delta_dot);
+        if te_offsets == self.te_offsets {
+            return Ok(None);
+        }
+        next.lu_te_offsets = te_offsets.clone();
+        let rings = next.lu_rings(&next.deflections)?;
+        let matrix = influence::matrix(&rings);
+        let lu = influence::factor(matrix.clone())?;
+        let on = rings.load_point_surfaces();
+        let loads = PointInfluence::new(&rings, &loads::load_points(&rings), &on);
+        Ok(Some(FirstStep {
+            rings,
+            deflections: next.deflections,
+            te_offsets,
+            matrix,
+            lu: Arc::new(lu),
+            loads: Arc::new(loads),
+        }))
+    }
+
+    /// [`FirstStep`] if it is of the current rings.
+    fn first_step_of_current(&self) -> Option<&FirstStep> {
+        let f = self.first_step.as_deref()?;
+        let current = f.deflections == self.ring_deflections
+            && f.te_offsets == self.te_offsets
+            && self.rings.as_ref() == Some(&f.rings);
+        current.then_some(f)
     }
 
     /// The solution at the start of a flight, at t = 0 ([`Self::initialize`]) or
@@ -1431,9 +1505,14 @@ impl Simulation {
             .rings
             .as_ref()
             .expect("rings are built by new/initialize");
+        let first = self.first_step_of_current().map(|f| f.matrix.clone());
         if let Some(c) = &mut self.cache {
             if c.rings != *rings {
-                influence::update_matrix(&mut c.matrix, &c.rings, rings);
+                match first {
+                    // (bit-identical to the update, as the update is to a rebuild)
+                    Some(m) => c.matrix = m,
+                    None => influence::update_matrix(&mut c.matrix, &c.rings, rings),
+                }
                 c.rings = rings.clone();
             }
             return Ok(());
@@ -1492,6 +1571,26 @@ impl Simulation {
         if self.lu_is_current() {
             return influence::solve(&c.lu, rhs);
         }
+        if self.is_first_step() {
+            // factored anew: no later step's rings are the start's
+            let (lu, w) = match self.first_step_of_current() {
+                Some(f) => (f.lu.clone(), f.loads.clone()),
+                None => {
+                    let lu = influence::factor(c.matrix.clone())?;
+                    let r = &c.rings;
+                    let w =
+                        PointInfluence::new(r, &loads::load_points(r), &r.load_point_surfaces());
+                    (Arc::new(lu), Arc::new(w))
+                }
+            };
+            self.first_step = None;
+            self.lu_deflections = Some(self.ring_deflections.clone());
+            self.lu_te_offsets = self.te_offsets.clone();
+            let c = self.cache.as_mut().expect("built above");
+            c.lu = lu;
+            c.loads = Some(w);
+            return influence::solve(&c.lu, rhs);
+        }
         let solved = (self.evaluation == Evaluation::Fast).then(|| {
             gmres::solve(
                 |x| {
@@ -1528,6 +1627,17 @@ impl Simulation {
         // of the old reference geometry; rebuilt for the new one at the next step
         c.loads = None;
         Ok(gamma)
+    }
+
+    /// Whether this is the first step after a start in the fast evaluation: the
+    /// LU is of the start's rings, closed at the trailing edge, and the current
+    /// rings have trailing-edge rings (same deflections, no deformation).
+    fn is_first_step(&self) -> bool {
+        self.evaluation == Evaluation::Fast
+            && self.deformation.is_none()
+            && self.lu_te_offsets.is_empty()
+            && !self.te_offsets.is_empty()
+            && self.lu_deflections.as_ref() == Some(&self.ring_deflections)
     }
 
     /// Back corners of the trailing-edge rings' near wakes, as a wake vertex row

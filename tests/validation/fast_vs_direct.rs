@@ -253,6 +253,48 @@ fn reproducible(free_wake: bool) {
     }
 }
 
+#[test]
+fn the_first_step_after_a_start_is_reproducible_across_threads_and_state_restore() {
+    // The start prepares the first step's influences (the trailing-edge rings of
+    // a 0.01 s step at the start's inputs); a state restored right after the start
+    // has none and builds them in its first step, a clone in a one-thread pool
+    // goes on with them: the same loads, bit for bit, at fixed inputs (which the
+    // prepared influences are of) and with the controls moved in the first step
+    // (where they are not used).
+    let l = transport();
+    let n = l.controls.len();
+    for free_wake in [true, false] {
+        for moved in [false, true] {
+            let settings = Settings {
+                free_wake,
+                ..Settings::default()
+            };
+            let mut original = Simulation::new(l.clone(), settings).unwrap();
+            original.set_inputs(&inputs(0, n, alpha())).unwrap();
+            original.initialize().unwrap();
+            let json = serde_json::to_string(&original).unwrap();
+            let mut restored: Simulation = serde_json::from_str(&json).unwrap();
+            let mut single = original.clone();
+            for k in 1..4 {
+                let i = inputs(if moved { k } else { 0 }, n, alpha());
+                original.set_inputs(&i).unwrap();
+                restored.set_inputs(&i).unwrap();
+                single.set_inputs(&i).unwrap();
+                let a = original.step(0.01).unwrap();
+                let b = restored.step(0.01).unwrap();
+                let c = rayon::ThreadPoolBuilder::new()
+                    .num_threads(1)
+                    .build()
+                    .unwrap()
+                    .install(|| single.step(0.01).unwrap());
+                let what = format!("step {k}, free wake {free_wake}, controls moved {moved}");
+                assert_eq!(a, b, "state restore, {what}");
+                assert_eq!(a, c, "one thread, {what}");
+            }
+        }
+    }
+}
+
 /// Benchmark case 3: when the control surfaces move, the fast path keeps the
 /// influence matrix and updates only the columns of the rings that moved and the
 /// rows of the collocation points that moved, solves by GMRES preconditioned with
