@@ -55,8 +55,10 @@ for free in models:
     speed = 40.0
     s.setReal([refs["u"], refs["w"], refs["theta"]],
               [speed * math.cos(alpha), speed * math.sin(alpha), alpha])
+    c = time.perf_counter()
     s.enterInitializationMode()
     s.exitInitializationMode()
+    init = (time.perf_counter() - c) * 1e3
     wall, cpu, thread, panels = [], [], [], []
     t = 0.0
     for _ in range(args.steps):
@@ -79,7 +81,8 @@ for free in models:
           f"doStep, all threads, {args.steps} steps of 0.01 s)")
     print(f"    CPU all threads: median {cmed:.3f}, p99 {c99:.3f}, p99/median {c99 / cmed:.2f}; "
           f"calling thread: median {tmed:.3f}, p99 {t99:.3f}, p99/median {t99 / tmed:.2f}; "
-          f"wall/CPU {statistics.mean(wall) / statistics.mean(cpu):.2f}; load {load()}")
+          f"wall/CPU {statistics.mean(wall) / statistics.mean(cpu):.2f}; initialization {init:.0f} ms; "
+          f"load {load()}")
     if args.slow:
         order = sorted(range(len(wall)), key=lambda k: -wall[k])[:args.slow]
         print("    slowest: step wall cpu thread panels")

@@ -78,6 +78,8 @@ struct Traced {
     parts: [Duration; 5],
     ring_rows: usize,
     due_rows: usize,
+    /// Segments of the wake's field (zero-strength ones are dropped).
+    segments: usize,
 }
 
 fn parts(t: &StepTimings) -> [Duration; 5] {
@@ -103,7 +105,7 @@ fn traced(
     sim.set_inputs(inputs).expect("inputs");
     sim.initialize().expect("initialize");
     sim.reset_timings();
-    (0..steps)
+    let out = (0..steps)
         .map(|_| {
             // the rows the multi-rate convection evaluates (its rate cap, 16)
             let due_rows = if free {
@@ -123,9 +125,37 @@ fn traced(
                 parts: std::array::from_fn(|i| after[i] - before[i]),
                 ring_rows: sim.wake().ring_rows(),
                 due_rows,
+                segments: sim.wake().field().len(),
             }
         })
-        .collect()
+        .collect::<Vec<_>>();
+    spanwise_strengths(&sim);
+    out
+}
+
+/// Prints the smallest, median and largest strength difference between
+/// neighbouring ring rows (the spanwise segments), relative to the largest strength.
+fn spanwise_strengths(sim: &Simulation) {
+    let w = sim.wake();
+    let max = (0..w.ring_rows())
+        .flat_map(|k| w.strengths(k).iter().map(|g| g.abs()))
+        .fold(0.0, f64::max);
+    let mut d: Vec<f64> = (1..w.ring_rows())
+        .flat_map(|k| {
+            w.strengths(k)
+                .iter()
+                .zip(w.strengths(k - 1))
+                .map(|(a, b)| (a - b).abs() / max)
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    d.sort_by(f64::total_cmp);
+    if let (Some(first), Some(last)) = (d.first(), d.last()) {
+        println!(
+            "    spanwise strengths relative to the largest: min {first:.1e}, median {:.1e}, max {last:.1e}",
+            d[d.len() / 2]
+        );
+    }
 }
 
 /// Writes a traced run and prints its percentiles and slowest steps.
@@ -164,13 +194,14 @@ fn write_traced(out: &mut String, label: &str, t: &[Traced]) {
     for (k, s) in t.iter().enumerate() {
         let p: Vec<String> = s.parts.iter().map(|d| format!("{:.4}", ms(*d))).collect();
         out.push_str(&format!(
-            "{label},{k},{:.4},{:.4},{:.4},{},{},{}\n",
+            "{label},{k},{:.4},{:.4},{:.4},{},{},{},{}\n",
             ms(s.wall),
             ms(s.cpu),
             ms(s.thread),
             p.join(","),
             s.ring_rows,
-            s.due_rows
+            s.due_rows,
+            s.segments
         ));
     }
 }
@@ -623,7 +654,7 @@ fn main() {
         let n_controls = l.controls.len();
         let steps = scaled(300, args.scale);
         let mut out = String::from(
-            "wake,step,wall_ms,cpu_ms,thread_ms,influence_ms,solve_ms,inwash_ms,convection_ms,loads_ms,ring_rows,due_rows\n",
+            "wake,step,wall_ms,cpu_ms,thread_ms,influence_ms,solve_ms,inwash_ms,convection_ms,loads_ms,ring_rows,due_rows,segments\n",
         );
         for free_wake in [true, false] {
             if !args.wakes.iter().any(|w| (w == "free") == free_wake) {
