@@ -1250,6 +1250,8 @@ impl Simulation {
         let clock = Instant::now();
         let rhs = self.rhs(&vw_colloc, Some(&delta_dot));
         self.gamma = self.solve_gamma(&rhs)?;
+        // made for the first step only, used or not
+        self.first_step = None;
         self.timings.solve += clock.elapsed();
         // 5. loads
         let clock = Instant::now();
