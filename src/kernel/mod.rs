@@ -684,8 +684,9 @@ impl Field {
     /// `verts[ends[j - range.start]]` (bitwise equal to the stored ones): on the
     /// AVX-512 path each vertex's distance and 1/|r| are evaluated once per
     /// target group (a lattice has about half as many vertices as segments),
-    /// bitwise the same result as [`Field::lanes_on`]; other paths evaluate per
-    /// segment. `scratch` is reused between calls.
+    /// and on the portable paths each vertex's distance and |r|
+    /// ([`Field::lanes_shared_portable`]): bitwise the same result as
+    /// [`Field::lanes_on`] on every path. `scratch` is reused between calls.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn lanes_shared(
         &self,
@@ -719,14 +720,21 @@ impl Field {
                 }
             };
         }
-        let _ = (verts, scratch);
-        self.lanes_on(isa, p.0, p.1, p.2, core, range)
+        match core {
+            Some(c) => {
+                self.lanes_shared_portable::<CORED>(isa, p, (c, &[]), range, verts, ends, scratch)
+            }
+            None => {
+                self.lanes_shared_portable::<PLAIN>(isa, p, (&[], &[]), range, verts, ends, scratch)
+            }
+        }
     }
 
     /// [`Field::lanes_shared`] with the encounter core of 3.3.6, 2 q(c) - q(c2)
     /// of Eq. 3.25 with the core terms `core` (k eps len) and `core2` (2 k eps
-    /// len) per segment: on the AVX-512 path in one pass (the two laws share all
-    /// but the denominator), elsewhere as two sums.
+    /// len) per segment, in one pass (the two laws share all but the
+    /// denominator); on the portable paths the two sums are kept apart and
+    /// combined at the end, bitwise as two sums of [`Field::lanes_on`].
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn lanes_shared_encounter(
         &self,
@@ -748,15 +756,136 @@ impl Field {
                 self.lanes_shared_avx512::<ENCOUNTER>(p, (core, core2), range, verts, ends, scratch)
             };
         }
-        let _ = (verts, scratch);
-        let mut v = self.lanes_on(isa, p.0, p.1, p.2, Some(core), range.clone());
-        let v2 = self.lanes_on(isa, p.0, p.1, p.2, Some(core2), range);
-        for (v, v2) in v.iter_mut().zip(&v2) {
-            for (a, b) in v.iter_mut().zip(v2) {
-                *a = 2.0 * *a - b;
+        let cores = (core, core2);
+        self.lanes_shared_portable::<ENCOUNTER>(isa, p, cores, range, verts, ends, scratch)
+    }
+
+    /// [`Field::lanes_shared`] (and [`Field::lanes_shared_encounter`]) on the
+    /// portable paths (`isa` Avx2 or Generic): each vertex's r = p - v, |r|^2 and
+    /// |r| once per target group, then per segment exactly the arithmetic of
+    /// [`Field::lanes_generic`], so the result is bitwise that of
+    /// [`Field::lanes_on`] on the same path;
+    /// `LAW` PLAIN (`cores` unused), CORED (the core q(c) of `cores.0`) or
+    /// ENCOUNTER (`cores` both): then the two laws share the geometry and |r1 x r2|, and their sums,
+    /// kept apart, give 2 q(c) - q(c2) at the end, bitwise the two sums of
+    /// [`Field::lanes_on`] combined.
+    #[allow(clippy::too_many_arguments)]
+    fn lanes_shared_portable<const LAW: u8>(
+        &self,
+        isa: Isa,
+        p: (&[f64; LANES], &[f64; LANES], &[f64; LANES]),
+        cores: (&[f64], &[f64]),
+        range: std::ops::Range<usize>,
+        verts: &[Vec3],
+        ends: &[[u32; 2]],
+        scratch: &mut Scratch,
+    ) -> [[f64; LANES]; 3] {
+        let rel = &mut scratch.rel8;
+        match isa {
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx2 => {
+                assert!(isa.supported());
+                // SAFETY: the processor supports AVX2 (asserted just above).
+                unsafe { self.shared_avx2::<LAW>(p, cores, range, verts, ends, rel) }
+            }
+            _ => self.shared_generic::<LAW>(p, cores, range, verts, ends, rel),
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn shared_avx2<const LAW: u8>(
+        &self,
+        p: (&[f64; LANES], &[f64; LANES], &[f64; LANES]),
+        cores: (&[f64], &[f64]),
+        range: std::ops::Range<usize>,
+        verts: &[Vec3],
+        ends: &[[u32; 2]],
+        rel: &mut Vec<Rel8>,
+    ) -> [[f64; LANES]; 3] {
+        self.shared_generic::<LAW>(p, cores, range, verts, ends, rel)
+    }
+
+    /// The body of [`Field::lanes_shared_portable`].
+    #[inline(always)]
+    fn shared_generic<const LAW: u8>(
+        &self,
+        (px, py, pz): (&[f64; LANES], &[f64; LANES], &[f64; LANES]),
+        (core, core2): (&[f64], &[f64]),
+        range: std::ops::Range<usize>,
+        verts: &[Vec3],
+        ends: &[[u32; 2]],
+        rel: &mut Vec<Rel8>,
+    ) -> [[f64; LANES]; 3] {
+        rel.clear();
+        for v in verts {
+            let mut r = Rel8::default();
+            for l in 0..LANES {
+                let (x, y, z) = (px[l] - v.x, py[l] - v.y, pz[l] - v.z);
+                let q = x * x + y * y + z * z;
+                (r.x[l], r.y[l], r.z[l], r.q[l], r.n[l]) = (x, y, z, q, q.sqrt());
+            }
+            rel.push(r);
+        }
+        let mut acc = [[0.0; LANES]; 3];
+        let mut acc2 = [[0.0; LANES]; 3];
+        const CUT2: f64 = CUTOFF * CUTOFF;
+        for (j, [a, b]) in range.zip(ends) {
+            let (r1, r2) = (&rel[*a as usize], &rel[*b as usize]);
+            let (rx, ry, rz) = (
+                self.bx[j] - self.ax[j],
+                self.by[j] - self.ay[j],
+                self.bz[j] - self.az[j],
+            );
+            let (g, len) = (self.g[j], self.len[j]);
+            if len.is_nan() || len <= 0.0 {
+                continue;
+            }
+            let cut_cross = CUT2 * (len * len);
+            let (c, c2nd) = match LAW {
+                PLAIN => (0.0, 0.0),
+                CORED => (core[j], 0.0),
+                _ => (core[j], core2[j]),
+            };
+            for l in 0..LANES {
+                let (x1, y1, z1) = (r1.x[l], r1.y[l], r1.z[l]);
+                let (x2, y2, z2) = (r2.x[l], r2.y[l], r2.z[l]);
+                let cx = y1 * z2 - z1 * y2;
+                let cy = z1 * x2 - x1 * z2;
+                let cz = x1 * y2 - y1 * x2;
+                let c2 = cx * cx + cy * cy + cz * cz;
+                let (q1, q2) = (r1.q[l], r2.q[l]);
+                let (n1, n2) = (r1.n[l], r2.n[l]);
+                let t = (rx * x1 + ry * y1 + rz * z1) * n2 - (rx * x2 + ry * y2 + rz * z2) * n1;
+                let valid = q1 >= CUT2 && q2 >= CUT2 && c2 >= cut_cross;
+                let (d, d2) = if LAW == PLAIN {
+                    (c2, 0.0)
+                } else {
+                    let cn = c2.sqrt();
+                    ((cn + c) * (cn + c), (cn + c2nd) * (cn + c2nd))
+                };
+                let s = g * t / (n1 * n2 * d);
+                let s = if valid { s } else { 0.0 };
+                acc[0][l] += cx * s;
+                acc[1][l] += cy * s;
+                acc[2][l] += cz * s;
+                if LAW == ENCOUNTER {
+                    let s = g * t / (n1 * n2 * d2);
+                    let s = if valid { s } else { 0.0 };
+                    acc2[0][l] += cx * s;
+                    acc2[1][l] += cy * s;
+                    acc2[2][l] += cz * s;
+                }
             }
         }
-        v
+        if LAW == ENCOUNTER {
+            for (v, v2) in acc.iter_mut().zip(&acc2) {
+                for (a, b) in v.iter_mut().zip(v2) {
+                    *a = 2.0 * *a - b;
+                }
+            }
+        }
+        acc
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -792,13 +921,11 @@ impl Field {
     }
 }
 
-/// The laws of the AVX-512 sums (their const parameter): the plain law (Eq.
-/// 3.24), the cored one (Eq. 3.25) and the encounter core 2 q(c) - q(c2) (3.3.6).
-#[cfg(target_arch = "x86_64")]
+/// The laws of the sums over shared vertices (their const parameter): the plain
+/// law (Eq. 3.24), the cored one (Eq. 3.25) and the encounter core
+/// 2 q(c) - q(c2) (3.3.6).
 const PLAIN: u8 = 0;
-#[cfg(target_arch = "x86_64")]
 const CORED: u8 = 1;
-#[cfg(target_arch = "x86_64")]
 const ENCOUNTER: u8 = 2;
 
 /// Per-thread scratch space of [`Field::lanes_shared`].
@@ -806,6 +933,18 @@ const ENCOUNTER: u8 = 2;
 pub(crate) struct Scratch {
     #[cfg(target_arch = "x86_64")]
     rel: Vec<Rel512>,
+    rel8: Vec<Rel8>,
+}
+
+/// A vertex v seen from `LANES` targets on the portable paths: r = p - v, |r|^2
+/// and |r| per lane ([`Field::lanes_shared_portable`]).
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Rel8 {
+    x: [f64; LANES],
+    y: [f64; LANES],
+    z: [f64; LANES],
+    q: [f64; LANES],
+    n: [f64; LANES],
 }
 
 /// `LANES` target points in AVX-512 registers.
