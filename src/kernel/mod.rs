@@ -828,7 +828,6 @@ impl Field {
             rel.push(r);
         }
         let mut acc = [[0.0; LANES]; 3];
-        let mut acc2 = [[0.0; LANES]; 3];
         const CUT2: f64 = CUTOFF * CUTOFF;
         for (j, [a, b]) in range.zip(ends) {
             let (r1, r2) = (&rel[*a as usize], &rel[*b as usize]);
@@ -864,25 +863,16 @@ impl Field {
                     let cn = c2.sqrt();
                     ((cn + c) * (cn + c), (cn + c2nd) * (cn + c2nd))
                 };
-                let s = g * t / (n1 * n2 * d);
+                let s = if LAW == ENCOUNTER {
+                    // 2 / d - 1 / d2 with one division
+                    g * t * (2.0 * d2 - d) / ((n1 * n2) * (d * d2))
+                } else {
+                    g * t / (n1 * n2 * d)
+                };
                 let s = if valid { s } else { 0.0 };
                 acc[0][l] += cx * s;
                 acc[1][l] += cy * s;
                 acc[2][l] += cz * s;
-                if LAW == ENCOUNTER {
-                    let s = g * t / (n1 * n2 * d2);
-                    let s = if valid { s } else { 0.0 };
-                    acc2[0][l] += cx * s;
-                    acc2[1][l] += cy * s;
-                    acc2[2][l] += cz * s;
-                }
-            }
-        }
-        if LAW == ENCOUNTER {
-            for (v, v2) in acc.iter_mut().zip(&acc2) {
-                for (a, b) in v.iter_mut().zip(v2) {
-                    *a = 2.0 * *a - b;
-                }
             }
         }
         acc
