@@ -274,7 +274,8 @@ pub(crate) enum Isa {
     /// AVX-512F: square roots and the division by reciprocal (square-root)
     /// estimates refined by two Newton-Raphson steps ([`Field::lanes_avx512`]).
     Avx512,
-    /// The portable code compiled for AVX2.
+    /// The portable code compiled for AVX2 and FMA, its sums of products fused
+    /// ([`madd`]).
     Avx2,
     /// The portable code for the baseline target.
     Generic,
@@ -288,7 +289,9 @@ impl Isa {
             if std::arch::is_x86_feature_detected!("avx512f") {
                 return Isa::Avx512;
             }
-            if std::arch::is_x86_feature_detected!("avx2") {
+            if std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+            {
                 return Isa::Avx2;
             }
         }
@@ -301,7 +304,10 @@ impl Isa {
             #[cfg(target_arch = "x86_64")]
             Isa::Avx512 => std::arch::is_x86_feature_detected!("avx512f"),
             #[cfg(target_arch = "x86_64")]
-            Isa::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+            Isa::Avx2 => {
+                std::arch::is_x86_feature_detected!("avx2")
+                    && std::arch::is_x86_feature_detected!("fma")
+            }
             #[cfg(not(target_arch = "x86_64"))]
             Isa::Avx512 | Isa::Avx2 => false,
             Isa::Generic => true,
@@ -578,14 +584,14 @@ impl Field {
                 }
             }
             _ => match core {
-                Some(c) => self.lanes_generic::<false>(px, py, pz, c, range),
-                None => self.lanes_generic::<true>(px, py, pz, &[], range),
+                Some(c) => self.lanes_generic::<false, false>(px, py, pz, c, range),
+                None => self.lanes_generic::<true, false>(px, py, pz, &[], range),
             },
         }
     }
 
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     unsafe fn lanes_avx2<const NO_CORE: bool>(
         &self,
         px: &[f64; LANES],
@@ -594,15 +600,16 @@ impl Field {
         core: &[f64],
         range: std::ops::Range<usize>,
     ) -> [[f64; LANES]; 3] {
-        self.lanes_generic::<NO_CORE>(px, py, pz, core, range)
+        self.lanes_generic::<NO_CORE, true>(px, py, pz, core, range)
     }
 
     /// The portable sum: per segment-point pair two square roots and one division
     /// (a third square root with core). The cut-off tests compare squares
     /// (|r1|^2 >= CUTOFF^2, |r1 x r2|^2 >= (CUTOFF |r0|)^2), so no root is taken
-    /// only for them.
+    /// only for them. With `FMA` the sums of products are fused ([`madd`]),
+    /// the cross product and t are not (as on the AVX-512 path).
     #[inline(always)]
-    fn lanes_generic<const NO_CORE: bool>(
+    fn lanes_generic<const NO_CORE: bool, const FMA: bool>(
         &self,
         px: &[f64; LANES],
         py: &[f64; LANES],
@@ -628,9 +635,9 @@ impl Field {
                 let cx = y1 * z2 - z1 * y2;
                 let cy = z1 * x2 - x1 * z2;
                 let cz = x1 * y2 - y1 * x2;
-                let c2 = cx * cx + cy * cy + cz * cz;
-                let q1 = x1 * x1 + y1 * y1 + z1 * z1;
-                let q2 = x2 * x2 + y2 * y2 + z2 * z2;
+                let c2 = madd::<FMA>(cz, cz, madd::<FMA>(cy, cy, cx * cx));
+                let q1 = madd::<FMA>(z1, z1, madd::<FMA>(y1, y1, x1 * x1));
+                let q2 = madd::<FMA>(z2, z2, madd::<FMA>(y2, y2, x2 * x2));
                 let (n1, n2) = (q1.sqrt(), q2.sqrt());
                 let d = if NO_CORE {
                     c2
@@ -638,13 +645,15 @@ impl Field {
                     let cn = c2.sqrt();
                     (cn + c) * (cn + c)
                 };
-                let t = (rx * x1 + ry * y1 + rz * z1) * n2 - (rx * x2 + ry * y2 + rz * z2) * n1;
+                let t1 = madd::<FMA>(rz, z1, madd::<FMA>(ry, y1, rx * x1));
+                let t2 = madd::<FMA>(rz, z2, madd::<FMA>(ry, y2, rx * x2));
+                let t = t1 * n2 - t2 * n1;
                 let s = g * t / (n1 * n2 * d);
                 let valid = q1 >= CUT2 && q2 >= CUT2 && c2 >= cut_cross;
                 let s = if valid { s } else { 0.0 };
-                acc[0][l] += cx * s;
-                acc[1][l] += cy * s;
-                acc[2][l] += cz * s;
+                acc[0][l] = madd::<FMA>(cx, s, acc[0][l]);
+                acc[1][l] = madd::<FMA>(cy, s, acc[1][l]);
+                acc[2][l] = madd::<FMA>(cz, s, acc[2][l]);
             }
         }
         acc
@@ -788,12 +797,12 @@ impl Field {
                 // SAFETY: the processor supports AVX2 (asserted just above).
                 unsafe { self.shared_avx2::<LAW>(p, cores, range, verts, ends, rel) }
             }
-            _ => self.shared_generic::<LAW>(p, cores, range, verts, ends, rel),
+            _ => self.shared_generic::<LAW, false>(p, cores, range, verts, ends, rel),
         }
     }
 
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     unsafe fn shared_avx2<const LAW: u8>(
         &self,
         p: (&[f64; LANES], &[f64; LANES], &[f64; LANES]),
@@ -803,12 +812,12 @@ impl Field {
         ends: &[[u32; 2]],
         rel: &mut Vec<Rel8>,
     ) -> [[f64; LANES]; 3] {
-        self.shared_generic::<LAW>(p, cores, range, verts, ends, rel)
+        self.shared_generic::<LAW, true>(p, cores, range, verts, ends, rel)
     }
 
     /// The body of [`Field::lanes_shared_portable`].
     #[inline(always)]
-    fn shared_generic<const LAW: u8>(
+    fn shared_generic<const LAW: u8, const FMA: bool>(
         &self,
         (px, py, pz): (&[f64; LANES], &[f64; LANES], &[f64; LANES]),
         (core, core2): (&[f64], &[f64]),
@@ -822,7 +831,7 @@ impl Field {
             let mut r = Rel8::default();
             for l in 0..LANES {
                 let (x, y, z) = (px[l] - v.x, py[l] - v.y, pz[l] - v.z);
-                let q = x * x + y * y + z * z;
+                let q = madd::<FMA>(z, z, madd::<FMA>(y, y, x * x));
                 (r.x[l], r.y[l], r.z[l], r.q[l], r.n[l]) = (x, y, z, q, q.sqrt());
             }
             rel.push(r);
@@ -852,10 +861,12 @@ impl Field {
                 let cx = y1 * z2 - z1 * y2;
                 let cy = z1 * x2 - x1 * z2;
                 let cz = x1 * y2 - y1 * x2;
-                let c2 = cx * cx + cy * cy + cz * cz;
+                let c2 = madd::<FMA>(cz, cz, madd::<FMA>(cy, cy, cx * cx));
                 let (q1, q2) = (r1.q[l], r2.q[l]);
                 let (n1, n2) = (r1.n[l], r2.n[l]);
-                let t = (rx * x1 + ry * y1 + rz * z1) * n2 - (rx * x2 + ry * y2 + rz * z2) * n1;
+                let t1 = madd::<FMA>(rz, z1, madd::<FMA>(ry, y1, rx * x1));
+                let t2 = madd::<FMA>(rz, z2, madd::<FMA>(ry, y2, rx * x2));
+                let t = t1 * n2 - t2 * n1;
                 let valid = q1 >= CUT2 && q2 >= CUT2 && c2 >= cut_cross;
                 let (d, d2) = if LAW == PLAIN {
                     (c2, 0.0)
@@ -870,9 +881,9 @@ impl Field {
                     g * t / (n1 * n2 * d)
                 };
                 let s = if valid { s } else { 0.0 };
-                acc[0][l] += cx * s;
-                acc[1][l] += cy * s;
-                acc[2][l] += cz * s;
+                acc[0][l] = madd::<FMA>(cx, s, acc[0][l]);
+                acc[1][l] = madd::<FMA>(cy, s, acc[1][l]);
+                acc[2][l] = madd::<FMA>(cz, s, acc[2][l]);
             }
         }
         acc
@@ -1078,6 +1089,18 @@ impl Sum512 {
             unsafe { _mm512_storeu_pd(a.as_mut_ptr(), *u) };
         }
         acc
+    }
+}
+
+/// a b + c, fused (one rounding) with `FMA` (only where the processor has
+/// it and the caller is compiled for it, else a library call), else rounded
+/// twice: a b + c as written.
+#[inline(always)]
+fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
+    if FMA {
+        a.mul_add(b, c)
+    } else {
+        a * b + c
     }
 }
 

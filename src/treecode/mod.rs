@@ -677,7 +677,7 @@ impl Tree {
             // SAFETY: `isa` is supported (asserted in induced_on): AVX-512F is there.
             Isa::Avx512 => unsafe { self.group_avx512(p, theta, out, work) },
             #[cfg(target_arch = "x86_64")]
-            // SAFETY: `isa` is supported (asserted in induced_on): AVX2 is there.
+            // SAFETY: `isa` is supported (asserted in induced_on): AVX2 and FMA are there.
             Isa::Avx2 => unsafe { self.group_avx2(p, theta, out, work) },
             _ => self.group_body(Isa::Generic, p, theta, out, work),
         }
@@ -690,7 +690,7 @@ impl Tree {
     }
 
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     unsafe fn group_avx2(&self, p: &[Vec3], theta: f64, out: &mut [Vec3], work: &mut Work) {
         self.group_body(Isa::Avx2, p, theta, out, work)
     }
@@ -727,6 +727,11 @@ impl Tree {
                     // SAFETY: `isa` is Avx512 only where the processor has AVX-512F.
                     Isa::Avx512 => unsafe {
                         expansion_avx512(&node.center, &self.far[id], &px, &py, &pz)
+                    },
+                    #[cfg(target_arch = "x86_64")]
+                    // SAFETY: `isa` is Avx2 only where the processor has AVX2 and FMA.
+                    Isa::Avx2 => unsafe {
+                        expansion_avx2(&node.center, &self.far[id], &px, &py, &pz)
                     },
                     _ => expansion(&node.center, &self.far[id], &px, &py, &pz),
                 }
@@ -1026,6 +1031,95 @@ unsafe fn expansion_avx512(
         _mm512_storeu_pd(u[0].as_mut_ptr(), ux);
         _mm512_storeu_pd(u[1].as_mut_ptr(), uy);
         _mm512_storeu_pd(u[2].as_mut_ptr(), uz);
+    }
+    u
+}
+
+/// [`expansion`] with AVX2 and FMA intrinsics, the `LANES` targets in two
+/// registers of four (the operations of [`expansion_avx512`]).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn expansion_avx2(
+    center: &Vec3,
+    far: &[[f64; 3]; NC],
+    px: &[f64; LANES],
+    py: &[f64; LANES],
+    pz: &[f64; LANES],
+) -> [[f64; LANES]; 3] {
+    use std::arch::x86_64::*;
+    #[allow(clippy::let_unit_value)]
+    let () = RECURRENCE_READS_BACK;
+    const _: () = assert!(LANES == 8, "two registers of four lanes");
+    let mut u = [[0.0; LANES]; 3];
+    for h in 0..2 {
+        // SAFETY: each array holds LANES = 8 f64; lanes 4 h .. 4 h + 4 are one
+        // unaligned 256-bit load.
+        let (dx, dy, dz) = unsafe {
+            (
+                _mm256_sub_pd(
+                    _mm256_loadu_pd(px[4 * h..].as_ptr()),
+                    _mm256_set1_pd(center.x),
+                ),
+                _mm256_sub_pd(
+                    _mm256_loadu_pd(py[4 * h..].as_ptr()),
+                    _mm256_set1_pd(center.y),
+                ),
+                _mm256_sub_pd(
+                    _mm256_loadu_pd(pz[4 * h..].as_ptr()),
+                    _mm256_set1_pd(center.z),
+                ),
+            )
+        };
+        let r2 = _mm256_add_pd(
+            _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+            _mm256_mul_pd(dz, dz),
+        );
+        let inv_r2 = _mm256_div_pd(_mm256_set1_pd(1.0), r2);
+        // a[NC] is zero (the slot of the indices k - e_i with k_i = 0); the
+        // others are written in order before they are read
+        let mut a = [std::mem::MaybeUninit::<__m256d>::uninit(); NC + 1];
+        a[NC].write(_mm256_setzero_pd());
+        a[0].write(_mm256_div_pd(_mm256_set1_pd(1.0), _mm256_sqrt_pd(r2)));
+        // SAFETY: MINUS1/MINUS2 of q point below q or to NC (checked at compile
+        // time, RECURRENCE_READS_BACK), all written by then.
+        let get = |a: &[std::mem::MaybeUninit<__m256d>], i: usize| unsafe { a[i].assume_init() };
+        let (mut ux, mut uy, mut uz) = (
+            _mm256_setzero_pd(),
+            _mm256_setzero_pd(),
+            _mm256_setzero_pd(),
+        );
+        const _: () = assert!(NC == 56, "the unrolled recurrence is written for P = 4");
+        seq_macro::seq!(Q in 1..56 {
+            let [m0, m1, m2] = const { MINUS1[Q] };
+            let [n0, n1, n2] = const { MINUS2[Q] };
+            let (f1, f2) = const { FACTORS[Q] };
+            let s1 = _mm256_fmadd_pd(
+                dz,
+                get(&a, m2),
+                _mm256_fmadd_pd(dy, get(&a, m1), _mm256_mul_pd(dx, get(&a, m0))),
+            );
+            let s2 = _mm256_add_pd(_mm256_add_pd(get(&a, n0), get(&a, n1)), get(&a, n2));
+            let aq = _mm256_mul_pd(
+                _mm256_fmsub_pd(
+                    _mm256_set1_pd(f1),
+                    s1,
+                    _mm256_mul_pd(_mm256_set1_pd(f2), s2),
+                ),
+                inv_r2,
+            );
+            a[Q].write(aq);
+            let [w0, w1, w2] = far[Q];
+            ux = _mm256_fmadd_pd(aq, _mm256_set1_pd(w0), ux);
+            uy = _mm256_fmadd_pd(aq, _mm256_set1_pd(w1), uy);
+            uz = _mm256_fmadd_pd(aq, _mm256_set1_pd(w2), uz);
+        });
+        // SAFETY: each row of `u` holds LANES = 8 f64; lanes 4 h .. 4 h + 4 are
+        // one 256-bit store.
+        unsafe {
+            _mm256_storeu_pd(u[0][4 * h..].as_mut_ptr(), ux);
+            _mm256_storeu_pd(u[1][4 * h..].as_mut_ptr(), uy);
+            _mm256_storeu_pd(u[2][4 * h..].as_mut_ptr(), uz);
+        }
     }
     u
 }
