@@ -815,8 +815,10 @@ impl Field {
         self.shared_generic::<LAW, true>(p, cores, range, verts, ends, rel)
     }
 
-    /// The body of [`Field::lanes_shared_portable`].
+    /// The body of [`Field::lanes_shared_portable`] (lane loops over indices:
+    /// the compiler vectorises them).
     #[inline(always)]
+    #[allow(clippy::needless_range_loop)]
     fn shared_generic<const LAW: u8, const FMA: bool>(
         &self,
         (px, py, pz): (&[f64; LANES], &[f64; LANES], &[f64; LANES]),
