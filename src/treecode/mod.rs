@@ -59,8 +59,8 @@
 //! budget (the first-order clause of one core is about 830 k eps at theta 0.2).
 //!
 //! For the evaluation, u = sum_c a_c V_c with per-node vectors V_c collecting the
-//! moments (`Tree::far`), vectorised over the targets (an AVX-512 build with
-//! intrinsics where the processor has it). The traversal is per group of `LANES`
+//! moments (`Tree::far`), vectorised over the targets (in AVX-512, or AVX2 and
+//! FMA, intrinsics where the processor has them). The traversal is per group of `LANES`
 //! targets, consecutive in Morton order of their positions (compact patches), each
 //! target's sum in a fixed order, so results do not depend on the thread count.
 //! Leaves are summed through their distinct end points ([`Field::lanes_shared`]).
