@@ -39,6 +39,31 @@ pub fn segment(p: &Vec3, a: &Vec3, b: &Vec3, gamma: f64, core: f64) -> Vec3 {
     cross * scale
 }
 
+/// What the encounter core of 3.3.6 changes in the velocity of the unit-strength
+/// segment `a -> b` at `p`: 2 q(core) - q(2 core) - q(0) of [`segment`]'s law,
+/// bitwise the three calls of [`segment`] combined so (the geometry, its roots
+/// and the cut-off are computed once and shared).
+#[inline]
+pub fn encounter_change(p: &Vec3, a: &Vec3, b: &Vec3, core: f64) -> Vec3 {
+    let r0 = b - a;
+    let r1 = p - a;
+    let r2 = p - b;
+    let cross = r1.cross(&r2);
+    let cross_norm = cross.norm();
+    let r0_norm = r0.norm();
+    let n1 = r1.norm();
+    let n2 = r2.norm();
+    if n1 < CUTOFF || n2 < CUTOFF || cross_norm < CUTOFF * r0_norm || r0_norm == 0.0 {
+        return Vec3::zeros();
+    }
+    let t = r0.dot(&(r1 / n1 - r2 / n2));
+    let law = |gamma: f64, core: f64| {
+        let denom = cross_norm + core * r0_norm;
+        cross * (gamma / FOUR_PI * t / (denom * denom))
+    };
+    law(2.0, core) - law(1.0, 2.0 * core) - law(1.0, 0.0)
+}
+
 /// Velocity induced at `p` by the closed ring `c0 -> c1 -> c2 -> c3 -> c0`.
 pub fn ring(p: &Vec3, c: &[Vec3; 4], gamma: f64, core: f64) -> Vec3 {
     segment(p, &c[0], &c[1], gamma, core)
@@ -1259,6 +1284,20 @@ mod tests {
                         }
                     }
                 }
+            }
+        }
+    }
+
+    /// The encounter core's change of a segment's velocity in one call is
+    /// bitwise that of the three calls of the scalar law, cut-off included.
+    #[test]
+    fn encounter_change_is_the_three_scalar_calls() {
+        for (a, b, _, core, points) in cases() {
+            for p in &points {
+                let three = segment(p, &a, &b, 2.0, core)
+                    - segment(p, &a, &b, 1.0, 2.0 * core)
+                    - segment(p, &a, &b, 1.0, 0.0);
+                assert_eq!(encounter_change(p, &a, &b, core), three);
             }
         }
     }

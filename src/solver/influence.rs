@@ -344,12 +344,7 @@ impl Rings {
         let core = e.k * e.eps[s];
         [1, 3]
             .into_iter()
-            .map(|i| {
-                let (a, b) = (&q[i], &q[(i + 1) % 4]);
-                kernel::segment(p, a, b, 2.0, core)
-                    - kernel::segment(p, a, b, 1.0, 2.0 * core)
-                    - kernel::segment(p, a, b, 1.0, 0.0)
-            })
+            .map(|i| kernel::encounter_change(p, &q[i], &q[(i + 1) % 4], core))
             .sum()
     }
 
