@@ -39,6 +39,31 @@ pub fn segment(p: &Vec3, a: &Vec3, b: &Vec3, gamma: f64, core: f64) -> Vec3 {
     cross * scale
 }
 
+/// What the encounter core of 3.3.6 changes in the velocity of the unit-strength
+/// segment `a -> b` at `p`: 2 q(core) - q(2 core) - q(0) of [`segment`]'s law,
+/// bitwise the three calls of [`segment`] combined so (the geometry, its roots
+/// and the cut-off are computed once and shared).
+#[inline]
+pub fn encounter_change(p: &Vec3, a: &Vec3, b: &Vec3, core: f64) -> Vec3 {
+    let r0 = b - a;
+    let r1 = p - a;
+    let r2 = p - b;
+    let cross = r1.cross(&r2);
+    let cross_norm = cross.norm();
+    let r0_norm = r0.norm();
+    let n1 = r1.norm();
+    let n2 = r2.norm();
+    if n1 < CUTOFF || n2 < CUTOFF || cross_norm < CUTOFF * r0_norm || r0_norm == 0.0 {
+        return Vec3::zeros();
+    }
+    let t = r0.dot(&(r1 / n1 - r2 / n2));
+    let law = |gamma: f64, core: f64| {
+        let denom = cross_norm + core * r0_norm;
+        cross * (gamma / FOUR_PI * t / (denom * denom))
+    };
+    law(2.0, core) - law(1.0, 2.0 * core) - law(1.0, 0.0)
+}
+
 /// Velocity induced at `p` by the closed ring `c0 -> c1 -> c2 -> c3 -> c0`.
 pub fn ring(p: &Vec3, c: &[Vec3; 4], gamma: f64, core: f64) -> Vec3 {
     segment(p, &c[0], &c[1], gamma, core)
@@ -274,7 +299,8 @@ pub(crate) enum Isa {
     /// AVX-512F: square roots and the division by reciprocal (square-root)
     /// estimates refined by two Newton-Raphson steps ([`Field::lanes_avx512`]).
     Avx512,
-    /// The portable code compiled for AVX2.
+    /// The portable code compiled for AVX2 and FMA, its sums of products fused
+    /// ([`madd`]).
     Avx2,
     /// The portable code for the baseline target.
     Generic,
@@ -288,7 +314,9 @@ impl Isa {
             if std::arch::is_x86_feature_detected!("avx512f") {
                 return Isa::Avx512;
             }
-            if std::arch::is_x86_feature_detected!("avx2") {
+            if std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+            {
                 return Isa::Avx2;
             }
         }
@@ -301,7 +329,10 @@ impl Isa {
             #[cfg(target_arch = "x86_64")]
             Isa::Avx512 => std::arch::is_x86_feature_detected!("avx512f"),
             #[cfg(target_arch = "x86_64")]
-            Isa::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+            Isa::Avx2 => {
+                std::arch::is_x86_feature_detected!("avx2")
+                    && std::arch::is_x86_feature_detected!("fma")
+            }
             #[cfg(not(target_arch = "x86_64"))]
             Isa::Avx512 | Isa::Avx2 => false,
             Isa::Generic => true,
@@ -578,14 +609,14 @@ impl Field {
                 }
             }
             _ => match core {
-                Some(c) => self.lanes_generic::<false>(px, py, pz, c, range),
-                None => self.lanes_generic::<true>(px, py, pz, &[], range),
+                Some(c) => self.lanes_generic::<false, false>(px, py, pz, c, range),
+                None => self.lanes_generic::<true, false>(px, py, pz, &[], range),
             },
         }
     }
 
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     unsafe fn lanes_avx2<const NO_CORE: bool>(
         &self,
         px: &[f64; LANES],
@@ -594,15 +625,16 @@ impl Field {
         core: &[f64],
         range: std::ops::Range<usize>,
     ) -> [[f64; LANES]; 3] {
-        self.lanes_generic::<NO_CORE>(px, py, pz, core, range)
+        self.lanes_generic::<NO_CORE, true>(px, py, pz, core, range)
     }
 
     /// The portable sum: per segment-point pair two square roots and one division
     /// (a third square root with core). The cut-off tests compare squares
     /// (|r1|^2 >= CUTOFF^2, |r1 x r2|^2 >= (CUTOFF |r0|)^2), so no root is taken
-    /// only for them.
+    /// only for them. With `FMA` the sums of products are fused ([`madd`]),
+    /// the cross product and t are not (as on the AVX-512 path).
     #[inline(always)]
-    fn lanes_generic<const NO_CORE: bool>(
+    fn lanes_generic<const NO_CORE: bool, const FMA: bool>(
         &self,
         px: &[f64; LANES],
         py: &[f64; LANES],
@@ -628,9 +660,9 @@ impl Field {
                 let cx = y1 * z2 - z1 * y2;
                 let cy = z1 * x2 - x1 * z2;
                 let cz = x1 * y2 - y1 * x2;
-                let c2 = cx * cx + cy * cy + cz * cz;
-                let q1 = x1 * x1 + y1 * y1 + z1 * z1;
-                let q2 = x2 * x2 + y2 * y2 + z2 * z2;
+                let c2 = madd::<FMA>(cz, cz, madd::<FMA>(cy, cy, cx * cx));
+                let q1 = madd::<FMA>(z1, z1, madd::<FMA>(y1, y1, x1 * x1));
+                let q2 = madd::<FMA>(z2, z2, madd::<FMA>(y2, y2, x2 * x2));
                 let (n1, n2) = (q1.sqrt(), q2.sqrt());
                 let d = if NO_CORE {
                     c2
@@ -638,13 +670,15 @@ impl Field {
                     let cn = c2.sqrt();
                     (cn + c) * (cn + c)
                 };
-                let t = (rx * x1 + ry * y1 + rz * z1) * n2 - (rx * x2 + ry * y2 + rz * z2) * n1;
+                let t1 = madd::<FMA>(rz, z1, madd::<FMA>(ry, y1, rx * x1));
+                let t2 = madd::<FMA>(rz, z2, madd::<FMA>(ry, y2, rx * x2));
+                let t = t1 * n2 - t2 * n1;
                 let s = g * t / (n1 * n2 * d);
                 let valid = q1 >= CUT2 && q2 >= CUT2 && c2 >= cut_cross;
                 let s = if valid { s } else { 0.0 };
-                acc[0][l] += cx * s;
-                acc[1][l] += cy * s;
-                acc[2][l] += cz * s;
+                acc[0][l] = madd::<FMA>(cx, s, acc[0][l]);
+                acc[1][l] = madd::<FMA>(cy, s, acc[1][l]);
+                acc[2][l] = madd::<FMA>(cz, s, acc[2][l]);
             }
         }
         acc
@@ -684,8 +718,9 @@ impl Field {
     /// `verts[ends[j - range.start]]` (bitwise equal to the stored ones): on the
     /// AVX-512 path each vertex's distance and 1/|r| are evaluated once per
     /// target group (a lattice has about half as many vertices as segments),
-    /// bitwise the same result as [`Field::lanes_on`]; other paths evaluate per
-    /// segment. `scratch` is reused between calls.
+    /// and on the portable paths each vertex's distance and |r|
+    /// ([`Field::lanes_shared_portable`]): bitwise the same result as
+    /// [`Field::lanes_on`] on every path. `scratch` is reused between calls.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn lanes_shared(
         &self,
@@ -719,14 +754,21 @@ impl Field {
                 }
             };
         }
-        let _ = (verts, scratch);
-        self.lanes_on(isa, p.0, p.1, p.2, core, range)
+        match core {
+            Some(c) => {
+                self.lanes_shared_portable::<CORED>(isa, p, (c, &[]), range, verts, ends, scratch)
+            }
+            None => {
+                self.lanes_shared_portable::<PLAIN>(isa, p, (&[], &[]), range, verts, ends, scratch)
+            }
+        }
     }
 
     /// [`Field::lanes_shared`] with the encounter core of 3.3.6, 2 q(c) - q(c2)
     /// of Eq. 3.25 with the core terms `core` (k eps len) and `core2` (2 k eps
-    /// len) per segment: on the AVX-512 path in one pass (the two laws share all
-    /// but the denominator), elsewhere as two sums.
+    /// len) per segment, in one pass (the two laws share all but the
+    /// denominator); on the portable paths the two sums are kept apart and
+    /// combined at the end, bitwise as two sums of [`Field::lanes_on`].
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn lanes_shared_encounter(
         &self,
@@ -748,15 +790,130 @@ impl Field {
                 self.lanes_shared_avx512::<ENCOUNTER>(p, (core, core2), range, verts, ends, scratch)
             };
         }
-        let _ = (verts, scratch);
-        let mut v = self.lanes_on(isa, p.0, p.1, p.2, Some(core), range.clone());
-        let v2 = self.lanes_on(isa, p.0, p.1, p.2, Some(core2), range);
-        for (v, v2) in v.iter_mut().zip(&v2) {
-            for (a, b) in v.iter_mut().zip(v2) {
-                *a = 2.0 * *a - b;
+        let cores = (core, core2);
+        self.lanes_shared_portable::<ENCOUNTER>(isa, p, cores, range, verts, ends, scratch)
+    }
+
+    /// [`Field::lanes_shared`] (and [`Field::lanes_shared_encounter`]) on the
+    /// portable paths (`isa` Avx2 or Generic): each vertex's r = p - v, |r|^2 and
+    /// |r| once per target group, then per segment exactly the arithmetic of
+    /// [`Field::lanes_generic`], so the result is bitwise that of
+    /// [`Field::lanes_on`] on the same path;
+    /// `LAW` PLAIN (`cores` unused), CORED (the core q(c) of `cores.0`) or
+    /// ENCOUNTER (`cores` both): then the two laws share the geometry and |r1 x r2|, and their sums,
+    /// kept apart, give 2 q(c) - q(c2) at the end, bitwise the two sums of
+    /// [`Field::lanes_on`] combined.
+    #[allow(clippy::too_many_arguments)]
+    fn lanes_shared_portable<const LAW: u8>(
+        &self,
+        isa: Isa,
+        p: (&[f64; LANES], &[f64; LANES], &[f64; LANES]),
+        cores: (&[f64], &[f64]),
+        range: std::ops::Range<usize>,
+        verts: &[Vec3],
+        ends: &[[u32; 2]],
+        scratch: &mut Scratch,
+    ) -> [[f64; LANES]; 3] {
+        let rel = &mut scratch.rel8;
+        match isa {
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx2 => {
+                assert!(isa.supported());
+                // SAFETY: the processor supports AVX2 (asserted just above).
+                unsafe { self.shared_avx2::<LAW>(p, cores, range, verts, ends, rel) }
+            }
+            _ => self.shared_generic::<LAW, false>(p, cores, range, verts, ends, rel),
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn shared_avx2<const LAW: u8>(
+        &self,
+        p: (&[f64; LANES], &[f64; LANES], &[f64; LANES]),
+        cores: (&[f64], &[f64]),
+        range: std::ops::Range<usize>,
+        verts: &[Vec3],
+        ends: &[[u32; 2]],
+        rel: &mut Vec<Rel8>,
+    ) -> [[f64; LANES]; 3] {
+        self.shared_generic::<LAW, true>(p, cores, range, verts, ends, rel)
+    }
+
+    /// The body of [`Field::lanes_shared_portable`] (lane loops over indices:
+    /// the compiler vectorises them).
+    #[inline(always)]
+    #[allow(clippy::needless_range_loop)]
+    fn shared_generic<const LAW: u8, const FMA: bool>(
+        &self,
+        (px, py, pz): (&[f64; LANES], &[f64; LANES], &[f64; LANES]),
+        (core, core2): (&[f64], &[f64]),
+        range: std::ops::Range<usize>,
+        verts: &[Vec3],
+        ends: &[[u32; 2]],
+        rel: &mut Vec<Rel8>,
+    ) -> [[f64; LANES]; 3] {
+        rel.clear();
+        for v in verts {
+            let mut r = Rel8::default();
+            for l in 0..LANES {
+                let (x, y, z) = (px[l] - v.x, py[l] - v.y, pz[l] - v.z);
+                let q = madd::<FMA>(z, z, madd::<FMA>(y, y, x * x));
+                (r.x[l], r.y[l], r.z[l], r.q[l], r.n[l]) = (x, y, z, q, q.sqrt());
+            }
+            rel.push(r);
+        }
+        let mut acc = [[0.0; LANES]; 3];
+        const CUT2: f64 = CUTOFF * CUTOFF;
+        for (j, [a, b]) in range.zip(ends) {
+            let (r1, r2) = (&rel[*a as usize], &rel[*b as usize]);
+            let (rx, ry, rz) = (
+                self.bx[j] - self.ax[j],
+                self.by[j] - self.ay[j],
+                self.bz[j] - self.az[j],
+            );
+            let (g, len) = (self.g[j], self.len[j]);
+            if len.is_nan() || len <= 0.0 {
+                continue;
+            }
+            let cut_cross = CUT2 * (len * len);
+            let (c, c2nd) = match LAW {
+                PLAIN => (0.0, 0.0),
+                CORED => (core[j], 0.0),
+                _ => (core[j], core2[j]),
+            };
+            for l in 0..LANES {
+                let (x1, y1, z1) = (r1.x[l], r1.y[l], r1.z[l]);
+                let (x2, y2, z2) = (r2.x[l], r2.y[l], r2.z[l]);
+                let cx = y1 * z2 - z1 * y2;
+                let cy = z1 * x2 - x1 * z2;
+                let cz = x1 * y2 - y1 * x2;
+                let c2 = madd::<FMA>(cz, cz, madd::<FMA>(cy, cy, cx * cx));
+                let (q1, q2) = (r1.q[l], r2.q[l]);
+                let (n1, n2) = (r1.n[l], r2.n[l]);
+                let t1 = madd::<FMA>(rz, z1, madd::<FMA>(ry, y1, rx * x1));
+                let t2 = madd::<FMA>(rz, z2, madd::<FMA>(ry, y2, rx * x2));
+                let t = t1 * n2 - t2 * n1;
+                let valid = q1 >= CUT2 && q2 >= CUT2 && c2 >= cut_cross;
+                let (d, d2) = if LAW == PLAIN {
+                    (c2, 0.0)
+                } else {
+                    let cn = c2.sqrt();
+                    ((cn + c) * (cn + c), (cn + c2nd) * (cn + c2nd))
+                };
+                let s = if LAW == ENCOUNTER {
+                    // 2 / d - 1 / d2 with one division
+                    g * t * (2.0 * d2 - d) / ((n1 * n2) * (d * d2))
+                } else {
+                    g * t / (n1 * n2 * d)
+                };
+                let s = if valid { s } else { 0.0 };
+                acc[0][l] = madd::<FMA>(cx, s, acc[0][l]);
+                acc[1][l] = madd::<FMA>(cy, s, acc[1][l]);
+                acc[2][l] = madd::<FMA>(cz, s, acc[2][l]);
             }
         }
-        v
+        acc
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -792,13 +949,11 @@ impl Field {
     }
 }
 
-/// The laws of the AVX-512 sums (their const parameter): the plain law (Eq.
-/// 3.24), the cored one (Eq. 3.25) and the encounter core 2 q(c) - q(c2) (3.3.6).
-#[cfg(target_arch = "x86_64")]
+/// The laws of the sums over shared vertices (their const parameter): the plain
+/// law (Eq. 3.24), the cored one (Eq. 3.25) and the encounter core
+/// 2 q(c) - q(c2) (3.3.6).
 const PLAIN: u8 = 0;
-#[cfg(target_arch = "x86_64")]
 const CORED: u8 = 1;
-#[cfg(target_arch = "x86_64")]
 const ENCOUNTER: u8 = 2;
 
 /// Per-thread scratch space of [`Field::lanes_shared`].
@@ -806,6 +961,18 @@ const ENCOUNTER: u8 = 2;
 pub(crate) struct Scratch {
     #[cfg(target_arch = "x86_64")]
     rel: Vec<Rel512>,
+    rel8: Vec<Rel8>,
+}
+
+/// A vertex v seen from `LANES` targets on the portable paths: r = p - v, |r|^2
+/// and |r| per lane ([`Field::lanes_shared_portable`]).
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Rel8 {
+    x: [f64; LANES],
+    y: [f64; LANES],
+    z: [f64; LANES],
+    q: [f64; LANES],
+    n: [f64; LANES],
 }
 
 /// `LANES` target points in AVX-512 registers.
@@ -949,6 +1116,18 @@ impl Sum512 {
             unsafe { _mm512_storeu_pd(a.as_mut_ptr(), *u) };
         }
         acc
+    }
+}
+
+/// a b + c, fused (one rounding) with `FMA` (only where the processor has
+/// it and the caller is compiled for it, else a library call), else rounded
+/// twice: a b + c as written.
+#[inline(always)]
+fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
+    if FMA {
+        a.mul_add(b, c)
+    } else {
+        a * b + c
     }
 }
 
@@ -1105,6 +1284,20 @@ mod tests {
                         }
                     }
                 }
+            }
+        }
+    }
+
+    /// The encounter core's change of a segment's velocity in one call is
+    /// bitwise that of the three calls of the scalar law, cut-off included.
+    #[test]
+    fn encounter_change_is_the_three_scalar_calls() {
+        for (a, b, _, core, points) in cases() {
+            for p in &points {
+                let three = segment(p, &a, &b, 2.0, core)
+                    - segment(p, &a, &b, 1.0, 2.0 * core)
+                    - segment(p, &a, &b, 1.0, 0.0);
+                assert_eq!(encounter_change(p, &a, &b, core), three);
             }
         }
     }
