@@ -6,9 +6,10 @@
 //! (induced), CY in wind axes; Cl, Cm, Cn in body axes about the reference point.
 
 use crate::error::{Error, Result};
-use crate::flight::{Air, Inputs, Loads};
+use crate::flight::{Air, FlightCondition, Inputs, Loads};
 use crate::lattice::Lattice;
 use crate::solver::steady;
+use crate::unsteady::Simulation;
 use rayon::prelude::*;
 
 /// A steady flight state: angle of attack, sideslip [rad], airspeed [m/s], body rates
@@ -181,21 +182,98 @@ pub fn lift_smoothness(
     air: impl Into<Air>,
     k_encounter: f64,
 ) -> Result<(f64, f64, f64)> {
-    let air = air.into();
-    let cl = |h: f64| -> Result<f64> {
+    Ok(smoothness_and_solution(lattice, state, air.into(), k_encounter)?.0)
+}
+
+/// [`lift_smoothness`] and the steady circulations at `state` (its middle solve).
+fn smoothness_and_solution(
+    lattice: &Lattice,
+    state: &State,
+    air: Air,
+    k_encounter: f64,
+) -> Result<((f64, f64, f64), Vec<f64>)> {
+    let solve = |h: f64| {
         let s = Variable::Alpha.perturbed(state, lattice, h);
-        Ok(steady::solve_with(lattice, &s.inputs(), air, k_encounter)?
-            .loads
-            .cl)
+        steady::solve_with(lattice, &s.inputs(), air, k_encounter)
     };
     let (mid, (below, above)) = rayon::join(
-        || cl(0.0),
-        || rayon::join(|| cl(-ANGLE_STEP), || cl(ANGLE_STEP)),
+        || solve(0.0),
+        || rayon::join(|| solve(-ANGLE_STEP), || solve(ANGLE_STEP)),
     );
-    let (mid, below, above) = (mid?, below?, above?);
-    let (down, up) = (mid - below, above - mid);
+    let (mid, below, above) = (mid?, below?.loads.cl, above?.loads.cl);
+    let (down, up) = (mid.loads.cl - below, above - mid.loads.cl);
     let mismatch = (up - down).abs() / up.abs().max(down.abs()).max(f64::MIN_POSITIVE);
-    Ok((down, up, mismatch))
+    Ok(((down, up, mismatch), mid.gamma))
+}
+
+/// The largest mismatch of the one-sided lift differences taken as smooth
+/// ([`lift_smoothness`]): 10 times the largest on the AVL comparison's aircraft, a
+/// hundredth of d81's jumps.
+pub const SMOOTHNESS_LIMIT: f64 = 0.1;
+
+/// The warnings of a steady solution of `lattice` at `state` that the lattice does
+/// not resolve, one message per finding (empty for a resolved lattice): a wake by
+/// the plain law close to another wing's collocation point
+/// ([`steady::unresolved_wakes`]), a lift slope beyond [`lift_slope_limit`] and a
+/// lift not smooth in alpha ([`lift_smoothness`] beyond [`SMOOTHNESS_LIMIT`]), both
+/// of which whatever passes a collocation point too closely gives. Three steady
+/// solves (at alpha and [`ANGLE_STEP`] either side, in parallel). The command line
+/// prints these after `steady` and `derivatives`; the FMU logs them once per
+/// instance at its initial solution.
+pub fn unresolved(
+    lattice: &Lattice,
+    state: &State,
+    air: impl Into<Air>,
+    k_encounter: f64,
+) -> Result<Vec<String>> {
+    let ((down, up, mismatch), gamma) =
+        smoothness_and_solution(lattice, state, air.into(), k_encounter)?;
+    let mut warnings = steady::unresolved_wakes(lattice, &state.inputs(), k_encounter, &gamma)?;
+    let h = ANGLE_STEP;
+    let limit = lift_slope_limit(lattice);
+    let slope = (up + down) / (2.0 * h);
+    if slope.abs() > limit {
+        warnings.push(format!(
+            "the lift slope here, {slope:.4e} per rad, is beyond what the lattice's \
+             planform can carry ({limit:.3e}, twice 2 pi on its area over the reference \
+             area): a wake or a junction passes a collocation point closer than the \
+             lattice resolves; do not use these results (move the surface or its \
+             junction, or refine its strips there)"
+        ));
+    }
+    if mismatch > SMOOTHNESS_LIMIT {
+        warnings.push(format!(
+            "the lift is not smooth in the angle of attack here: CL changes by {down:.3e} \
+             over the {h:e} rad below and by {up:.3e} over the {h:e} rad above (a resolved \
+             lattice gives loads smooth in alpha): a wake or a junction passes a \
+             collocation point closer than the lattice resolves; do not use these results \
+             (move the surface or its junction, or refine its strips there)"
+        ));
+    }
+    Ok(warnings)
+}
+
+/// [`unresolved`] at the initial inputs of `sim` (its air-relative angles,
+/// airspeed, body rates and deflections; its settings' air and encounter core).
+pub fn unresolved_at_start(sim: &Simulation) -> Result<Vec<String>> {
+    let inputs = sim.inputs();
+    let flight = FlightCondition::of(inputs)?;
+    let s = sim.settings();
+    let (air, _) = Air::of_flight(
+        s.rho,
+        s.compressibility,
+        inputs.altitude,
+        flight.airspeed,
+        s.mach,
+    );
+    let state = State {
+        alpha: flight.alpha,
+        beta: flight.beta,
+        speed: flight.airspeed,
+        rates: inputs.rates,
+        deflections: inputs.deflections.clone(),
+    };
+    unresolved(sim.lattice(), &state, air, s.k_encounter)
 }
 
 /// An upper bound of |CL_alpha| [1/rad] for `lattice`: twice thin-airfoil theory's

@@ -489,19 +489,7 @@ fn run(cli: Cli) -> Result<()> {
             let (aircraft, lattice) = load(&file)?;
             let state = state(&aircraft, &lattice, &flight, &air, [0.0; 3])?;
             let d = derivatives::steady_with(&lattice, &state, air.air(state.speed), k_encounter)?;
-            let inputs = state.inputs();
-            let sol = uvlm::solver::steady::solve_with(
-                &lattice,
-                &inputs,
-                air.air(state.speed),
-                k_encounter,
-            )?;
-            warn_unresolved(
-                &lattice,
-                &state,
-                (air.air(state.speed), k_encounter),
-                &sol.gamma,
-            )?;
+            warn_unresolved(&lattice, &state, (air.air(state.speed), k_encounter))?;
             print_values(&d.values, json)
         }
         Command::Oscillation {
@@ -613,7 +601,7 @@ fn steady(
     }
     let sol =
         uvlm::solver::steady::solve_with(&lattice, &s.inputs(), air.air(s.speed), k_encounter)?;
-    warn_unresolved(&lattice, &s, (air.air(s.speed), k_encounter), &sol.gamma)?;
+    warn_unresolved(&lattice, &s, (air.air(s.speed), k_encounter))?;
     let l = &sol.loads;
     let values: Vec<(String, f64)> = l
         .values()
@@ -624,50 +612,14 @@ fn steady(
     print_values(&values, json)
 }
 
-/// Warns on stderr of every wake that the steady solution cannot resolve
-/// ([`uvlm::solver::steady::unresolved_wakes`]).
-/// The warnings of a steady solution that the lattice does not resolve: a wake by the
-/// plain law close to another wing's collocation point, and a lift that is not
-/// smooth in alpha (whatever passes a collocation point too closely).
-fn warn_unresolved(
-    lattice: &Lattice,
-    state: &State,
-    (air, k_encounter): (Air, f64),
-    gamma: &[f64],
-) -> Result<()> {
-    let inputs = state.inputs();
-    for w in uvlm::solver::steady::unresolved_wakes(lattice, &inputs, k_encounter, gamma)? {
+/// Warns on stderr of what the lattice does not resolve about `state`
+/// ([`derivatives::unresolved`]).
+fn warn_unresolved(lattice: &Lattice, state: &State, (air, k_encounter): (Air, f64)) -> Result<()> {
+    for w in derivatives::unresolved(lattice, state, air, k_encounter)? {
         eprintln!("uvlm: warning: {w}");
-    }
-    let (down, up, mismatch) = derivatives::lift_smoothness(lattice, state, air, k_encounter)?;
-    let h = derivatives::ANGLE_STEP;
-    let limit = derivatives::lift_slope_limit(lattice);
-    let slope = (up + down) / (2.0 * h);
-    if slope.abs() > limit {
-        eprintln!(
-            "uvlm: warning: the lift slope here, {slope:.4e} per rad, is beyond what the \
-             lattice's planform can carry ({limit:.3e}, twice 2 pi on its area over the \
-             reference area): a wake or a junction passes a collocation point closer than \
-             the lattice resolves; do not use these results (move the surface or its \
-             junction, or refine its strips there)"
-        );
-    }
-    if mismatch > SMOOTHNESS_LIMIT {
-        eprintln!(
-            "uvlm: warning: the lift is not smooth in the angle of attack here: CL changes by \
-             {down:.3e} over the {h:e} rad below and by {up:.3e} over the {h:e} rad above \
-             (a resolved lattice gives loads smooth in alpha): a wake or a junction passes a \
-             collocation point closer than the lattice resolves; do not use these results \
-             (move the surface or its junction, or refine its strips there)"
-        );
     }
     Ok(())
 }
-
-/// The largest mismatch of the one-sided lift differences taken as smooth
-/// ([`derivatives::lift_smoothness`]): 10 times the largest on the AVL comparison's
-/// aircraft, a hundredth of d81's jumps.
-const SMOOTHNESS_LIMIT: f64 = 0.1;
 
 /// `name value` lines, or one JSON object (full precision either way).
 fn print_values(values: &[(String, f64)], json: bool) -> Result<()> {

@@ -17,6 +17,7 @@ use super::phase::{Phase, Phases};
 use super::state::Snapshot;
 use super::types::*;
 use super::variables::{Binding, Causality, Parameter, Type, Value};
+use crate::analysis::derivatives;
 use crate::io::vtk;
 use crate::unsteady::Simulation;
 use std::collections::HashMap;
@@ -46,6 +47,9 @@ pub struct Instance {
     /// C copies of String values handed out by fmi2GetString, per value reference;
     /// a pointer stays valid until that variable changes or the instance is freed.
     strings: HashMap<u32, CString>,
+    /// The lattice's resolution of the initial flight state was checked
+    /// ([`Instance::check_resolution`]): once per instance.
+    resolution_checked: bool,
 }
 
 impl Instance {
@@ -109,6 +113,7 @@ impl Instance {
             state: Snapshot::start(values),
             vtk: None,
             strings: HashMap::new(),
+            resolution_checked: false,
         }
     }
 
@@ -168,6 +173,7 @@ impl Instance {
 
     pub fn exit_initialization_mode(&mut self) -> Result<fmi2Status, FmiError> {
         self.ensure_initial_solution()?;
+        self.check_resolution();
         let (_, vtk_dir, vtk_every) = self.model.table.settings(&self.state.values);
         self.vtk = None;
         if !vtk_dir.is_empty() {
@@ -183,6 +189,32 @@ impl Instance {
         }
         self.state.phase = Phase::StepComplete;
         Ok(FMI2_OK)
+    }
+
+    /// Logs a warning for each thing the lattice does not resolve about the initial
+    /// flight state ([`derivatives::unresolved`]: a wake or a junction passing a
+    /// collocation point closer than its strips resolve, whose loads are not to be
+    /// used), once per instance and only when warnings reach the master. Never
+    /// fails the initialization: a check that cannot run (a coasting start) is
+    /// skipped.
+    fn check_resolution(&mut self) {
+        if self.resolution_checked || !self.log.wants_warnings() {
+            return;
+        }
+        let Some(sim) = self.state.sim.as_ref().filter(|s| s.coasting().is_none()) else {
+            return;
+        };
+        self.resolution_checked = true;
+        match derivatives::unresolved_at_start(sim) {
+            Ok(warnings) => {
+                for w in warnings {
+                    self.log.warning(&format!("the initial solution: {w}"));
+                }
+            }
+            Err(e) => self.log.trace(&format!(
+                "the initial solution: the lattice's resolution was not checked: {e}"
+            )),
+        }
     }
 
     /// Build the simulation for the current parameters and inputs and publish the

@@ -117,6 +117,12 @@ impl Log {
         }
     }
 
+    /// Does a warning reach the master (a callback, logging on, the category not
+    /// switched off)? Checks whose only result is a warning are skipped otherwise.
+    pub fn wants_warnings(&self) -> bool {
+        self.callback.is_some() && self.wants(Category::Warning)
+    }
+
     /// Pass `message` to the callback when its category is enabled.
     pub fn emit(&self, status: fmi2Status, category: Category, message: &str) {
         let Some(callback) = self.callback else {

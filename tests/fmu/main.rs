@@ -9,5 +9,6 @@ mod api;
 mod fmi3;
 mod hardening;
 mod random_calls;
+mod resolution;
 mod rust_fmi;
 mod threads;

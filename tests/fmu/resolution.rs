@@ -1,0 +1,78 @@
+//! The initialization's check that the lattice resolves the initial flight state
+//! (`uvlm::analysis::derivatives::unresolved`): an aircraft whose steady lift jumps
+//! with the angle of attack logs it as a warning, once per instance; the default
+//! aircraft logs none.
+
+use super::support::{self, Fmu, Slave};
+use std::path::Path;
+use std::sync::OnceLock;
+use uvlm::fmi::types::*;
+
+/// The aircraft of `tests/data/junction_crossing.toml`.
+fn crossing() -> &'static Fmu {
+    static FMU: OnceLock<Fmu> = OnceLock::new();
+    FMU.get_or_init(|| {
+        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/junction_crossing.toml");
+        support::load(&file, "junction_crossing")
+    })
+}
+
+fn logging_slave(fmu: &'static Fmu) -> Slave {
+    Slave::try_new(
+        fmu,
+        &fmu.model.guid,
+        Some(&fmu.resource_uri()),
+        FMI2_CO_SIMULATION,
+        true,
+    )
+    .unwrap_or_else(|log| panic!("fmi2Instantiate failed: {log:?}"))
+}
+
+/// The warnings about an unresolved lattice among `log`.
+fn unresolved(log: &[support::Message]) -> Vec<&support::Message> {
+    log.iter()
+        .filter(|m| m.text.contains("closer than the lattice resolves"))
+        .collect()
+}
+
+#[test]
+fn unresolved_crossing_is_logged_as_a_warning_once() {
+    let s = logging_slave(crossing());
+    // 50 m/s at 2 deg angle of attack, where the CLI's `uvlm steady` reports the
+    // same aircraft's lift as neither smooth nor within the planform's bound.
+    let (sa, ca) = 2f64.to_radians().sin_cos();
+    s.initialise(&[("u", 50.0 * ca), ("w", 50.0 * sa)]);
+    let log = s.take_log();
+    let found = unresolved(&log);
+    assert!(!found.is_empty(), "no warning about the crossing: {log:?}");
+    for m in &found {
+        assert_eq!(m.status, FMI2_WARNING, "{m:?}");
+        assert_eq!(m.category, "logStatusWarning", "{m:?}");
+    }
+    assert!(
+        found
+            .iter()
+            .any(|m| m.text.contains("not smooth in the angle of attack")),
+        "{found:?}"
+    );
+    // Once per instance: a reset and a second initialization do not repeat it.
+    assert_eq!(s.reset(), FMI2_OK);
+    s.initialise(&[("u", 50.0 * ca), ("w", 50.0 * sa)]);
+    let log = s.take_log();
+    assert!(unresolved(&log).is_empty(), "{log:?}");
+    // The loads are still published: the initialization did not fail.
+    let (status, cl) = s.get_real(&["CL"]);
+    assert_eq!(status, FMI2_OK);
+    assert!(cl[0].is_finite());
+}
+
+#[test]
+fn default_aircraft_logs_no_resolution_warning() {
+    let s = logging_slave(support::transport());
+    s.initialise(&[]);
+    let log = s.take_log();
+    assert!(
+        log.iter().all(|m| m.status != FMI2_WARNING),
+        "warnings at the default start: {log:?}"
+    );
+}
