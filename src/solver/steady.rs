@@ -141,8 +141,8 @@ fn wake_junction_excluded(
 /// The wakes that the steady solution `gamma` of `lattice` for `inputs` does not
 /// resolve: a strip's trailing leg that passes another wing's collocation point
 /// within the junction radius of [`wake_junction_excluded`] (half the narrower
-/// strip width), where it acts by the plain law (the two wings being one surface
-/// for the encounter core of 3.3.6 through their junctions, [`Surfaces`]), and
+/// strip width), where it acts by the plain law (the two wings' surfaces touching,
+/// so without the encounter core of 3.3.6, [`Surfaces::plain`]), and
 /// induces there a velocity normal to the panel larger than the airspeed. The
 /// plain law's Gamma / (2 pi d) then dominates that row of the influence matrix
 /// and the solution jumps as the wake sweeps past the point with the angle of
@@ -188,7 +188,9 @@ pub fn unresolved_wakes(
         let g = gamma[rings.te_panel[s]];
         for (i, panel) in lattice.panels.iter().enumerate() {
             let other = lattice.strips[panel.strip].wing;
-            if other == wing || (encounter && surfaces.of_panel[i] != surfaces.of_strip[s]) {
+            if other == wing
+                || (encounter && !surfaces.plain(surfaces.of_strip[s], surfaces.of_panel[i]))
+            {
                 continue;
             }
             let r = 0.5 * width[i].min(w_s);
@@ -215,7 +217,7 @@ pub fn unresolved_wakes(
             format!(
                 "the steady wake of wing \"{}\" passes {dist:.2e} m from a collocation point of wing \
                  \"{}\" and induces there {vn:.3} times the airspeed normal to the panel, by the plain \
-                 law (the two are one surface through their junctions, without the encounter core): \
+                 law (the two touch at a junction, without the encounter core): \
                  the lattice does not resolve this crossing, and the loads jump with the angle of \
                  attack; do not use these results (move the surface or its junction, or refine its \
                  strips there)",
@@ -313,8 +315,9 @@ pub fn solve_with(
             *w += a + b;
         }
         // the strip's trailing legs at other wings' load points where they act by
-        // the plain law: through the junction core
-        let plain = |k: usize| encounter.is_none() || on[k] == surfaces.of_strip[s];
+        // the plain law (the same surface or one touching it): through the junction
+        // core
+        let plain = |k: usize| encounter.is_none() || surfaces.plain(surfaces.of_strip[s], on[k]);
         for (k, v) in wake_junction_excluded(
             lattice,
             &rings,
