@@ -1,7 +1,7 @@
 //! The initialization's check that the lattice resolves the initial flight state
-//! (`uvlm::analysis::derivatives::unresolved`): an aircraft whose steady lift jumps
-//! with the angle of attack logs it as a warning, once per instance; the default
-//! aircraft logs none.
+//! (`uvlm::analysis::derivatives::unresolved`): an aircraft with a wake leg passing
+//! a collocation point closer than the strips resolve logs it as a warning, once per
+//! instance; the default aircraft logs none.
 
 use super::support::{self, Fmu, Slave};
 use std::path::Path;
@@ -28,18 +28,23 @@ fn logging_slave(fmu: &'static Fmu) -> Slave {
     .unwrap_or_else(|log| panic!("fmi2Instantiate failed: {log:?}"))
 }
 
-/// The warnings about an unresolved lattice among `log`.
+/// The warnings about an unresolved lattice among `log`: a wake by the plain law
+/// near a collocation point, a lift not smooth in alpha, a lift slope beyond the
+/// planform's.
 fn unresolved(log: &[support::Message]) -> Vec<&support::Message> {
     log.iter()
-        .filter(|m| m.text.contains("closer than the lattice resolves"))
+        .filter(|m| {
+            m.text.contains("closer than the lattice resolves")
+                || m.text.contains("does not resolve this crossing")
+        })
         .collect()
 }
 
 #[test]
 fn unresolved_crossing_is_logged_as_a_warning_once() {
     let s = logging_slave(crossing());
-    // 50 m/s at 2 deg angle of attack, where the CLI's `uvlm steady` reports the
-    // same aircraft's lift as neither smooth nor within the planform's bound.
+    // 50 m/s at 2 deg angle of attack, where the fuselage's edge trailing leg
+    // passes a fin root's collocation point 3.7 cm away by the plain law.
     let (sa, ca) = 2f64.to_radians().sin_cos();
     s.initialise(&[("u", 50.0 * ca), ("w", 50.0 * sa)]);
     let log = s.take_log();
@@ -52,7 +57,7 @@ fn unresolved_crossing_is_logged_as_a_warning_once() {
     assert!(
         found
             .iter()
-            .any(|m| m.text.contains("not smooth in the angle of attack")),
+            .any(|m| m.text.contains("\"Fuselage\"") && m.text.contains("\"Fin\"")),
         "{found:?}"
     );
     // Once per instance: a reset and a second initialization do not repeat it.
