@@ -23,20 +23,10 @@ const FOUR_PI: f64 = 4.0 * std::f64::consts::PI;
 /// Zero within [`CUTOFF`] of the segment's line or of its end points.
 #[inline]
 pub fn segment(p: &Vec3, a: &Vec3, b: &Vec3, gamma: f64, core: f64) -> Vec3 {
-    let r0 = b - a;
-    let r1 = p - a;
-    let r2 = p - b;
-    let cross = r1.cross(&r2);
-    let cross_norm = cross.norm();
-    let r0_norm = r0.norm();
-    let n1 = r1.norm();
-    let n2 = r2.norm();
-    if n1 < CUTOFF || n2 < CUTOFF || cross_norm < CUTOFF * r0_norm || r0_norm == 0.0 {
-        return Vec3::zeros();
+    match Geometry::of(p, a, b) {
+        Some(g) => g.law(gamma, core),
+        None => Vec3::zeros(),
     }
-    let denom = cross_norm + core * r0_norm;
-    let scale = gamma / FOUR_PI * r0.dot(&(r1 / n1 - r2 / n2)) / (denom * denom);
-    cross * scale
 }
 
 /// What the encounter core of 3.3.6 changes in the velocity of the unit-strength
@@ -45,23 +35,51 @@ pub fn segment(p: &Vec3, a: &Vec3, b: &Vec3, gamma: f64, core: f64) -> Vec3 {
 /// and the cut-off are computed once and shared).
 #[inline]
 pub fn encounter_change(p: &Vec3, a: &Vec3, b: &Vec3, core: f64) -> Vec3 {
-    let r0 = b - a;
-    let r1 = p - a;
-    let r2 = p - b;
-    let cross = r1.cross(&r2);
-    let cross_norm = cross.norm();
-    let r0_norm = r0.norm();
-    let n1 = r1.norm();
-    let n2 = r2.norm();
-    if n1 < CUTOFF || n2 < CUTOFF || cross_norm < CUTOFF * r0_norm || r0_norm == 0.0 {
-        return Vec3::zeros();
+    match Geometry::of(p, a, b) {
+        Some(g) => g.law(2.0, core) - g.law(1.0, 2.0 * core) - g.law(1.0, 0.0),
+        None => Vec3::zeros(),
     }
-    let t = r0.dot(&(r1 / n1 - r2 / n2));
-    let law = |gamma: f64, core: f64| {
-        let denom = cross_norm + core * r0_norm;
-        cross * (gamma / FOUR_PI * t / (denom * denom))
-    };
-    law(2.0, core) - law(1.0, 2.0 * core) - law(1.0, 0.0)
+}
+
+/// The geometry of [`segment`]'s law for one segment and point: r1 x r2, its
+/// length, |r0| and r0 . (r1/|r1| - r2/|r2|).
+struct Geometry {
+    cross: Vec3,
+    cross_norm: f64,
+    r0_norm: f64,
+    t: f64,
+}
+
+impl Geometry {
+    /// None within [`CUTOFF`] of the segment's line or of its end points.
+    #[inline]
+    fn of(p: &Vec3, a: &Vec3, b: &Vec3) -> Option<Geometry> {
+        let r0 = b - a;
+        let r1 = p - a;
+        let r2 = p - b;
+        let cross = r1.cross(&r2);
+        let cross_norm = cross.norm();
+        let r0_norm = r0.norm();
+        let n1 = r1.norm();
+        let n2 = r2.norm();
+        if n1 < CUTOFF || n2 < CUTOFF || cross_norm < CUTOFF * r0_norm || r0_norm == 0.0 {
+            return None;
+        }
+        let t = r0.dot(&(r1 / n1 - r2 / n2));
+        Some(Geometry {
+            cross,
+            cross_norm,
+            r0_norm,
+            t,
+        })
+    }
+
+    /// The velocity of strength `gamma` with the core term `core`.
+    #[inline]
+    fn law(&self, gamma: f64, core: f64) -> Vec3 {
+        let denom = self.cross_norm + core * self.r0_norm;
+        self.cross * (gamma / FOUR_PI * self.t / (denom * denom))
+    }
 }
 
 /// Velocity induced at `p` by the closed ring `c0 -> c1 -> c2 -> c3 -> c0`.
