@@ -301,10 +301,9 @@ UNUSABLE = ["d81", "d81t"]
                          ids=lambda p: p.stem)
 def test_unresolved_wakes_are_reported(avl_file, tmp_path):
     """`uvlm steady` warns where the lattice does not resolve a crossing: on the
-    files whose loads are off AVL's by far (d81, d81t) at one of the two angles at
-    least, and on no aircraft of the suite (which agree with AVL). Other sample
-    files are not asserted either way. Not detected: d81t at 5 deg, whose lift is
-    smooth in alpha and +200 % off AVL's (docs/validation.md)."""
+    files whose loads are off AVL's by far (d81, d81t) at both angles, and on no
+    aircraft of the suite (which agree with AVL). Other sample files are not
+    asserted either way."""
     require_inputs()
     toml = import_avl(avl_file, tmp_path)
     if "# No lifting surface" in toml.read_text():
@@ -312,20 +311,15 @@ def test_unresolved_wakes_are_reported(avl_file, tmp_path):
     name = avl_file.stem
     if name not in UNUSABLE and name not in AIRCRAFT:
         pytest.skip("neither known unusable nor in the suite")
-    warnings = []
     for alpha in ALPHAS:
         r = subprocess.run([str(UVLM_BIN), "steady", toml, "--alpha", str(alpha),
                             "--no-compressibility", "--json"], capture_output=True, text=True)
         assert r.returncode == 0, r.stderr
         warned = any(m in r.stderr for m in UNRESOLVED_MESSAGES)
-        warnings.append(warned)
-        if name in AIRCRAFT:
-            assert not warned, f"{avl_file.name} at {alpha} deg: {r.stderr}"
+        assert warned == (name in UNUSABLE), f"{avl_file.name} at {alpha} deg: {r.stderr}"
         if name == "d81":
             cl, ref = json.loads(r.stdout)["CL"], avl_results(avl_file, alpha)["CL"]
             assert abs(cl - ref) > abs(ref), (cl, ref)
-    if name in UNUSABLE:
-        assert any(warnings), f"{avl_file.name}: no warning at {ALPHAS} deg"
 
 
 def test_every_sample_file_imports(tmp_path):
