@@ -615,6 +615,14 @@ fn side_twins(
     twins
 }
 
+/// Spanwise width of the panel with corners `c`: the side-to-side distance across
+/// its chord (the junction radius is half the narrower of two such widths).
+pub(crate) fn spanwise_width(c: &[Vec3; 4]) -> f64 {
+    let across = ((c[1] + c[2]) - (c[0] + c[3])) * 0.5;
+    let chord = ((c[3] + c[2]) - (c[0] + c[1])).normalize();
+    (across - chord * across.dot(&chord)).norm()
+}
+
 /// The junction legs of [`SideLinks`]. Where a surface's side edge meets another
 /// surface's (a wing root on a lifting fuselage's side edge, a fin on it) without
 /// lying on it, e.g. a root chord inclined against a flat body, the two edges'
@@ -645,13 +653,7 @@ fn junction_legs(
     ring: &[[Vec3; 4]],
     twins: &[[Vec<(usize, usize)>; 2]],
 ) -> Vec<[Vec<(usize, usize, f64)>; 2]> {
-    // spanwise width: the side-to-side distance across the panel's chord
-    let width = |c: &[Vec3; 4]| {
-        let across = ((c[1] + c[2]) - (c[0] + c[3])) * 0.5;
-        let chord = ((c[3] + c[2]) - (c[0] + c[1])).normalize();
-        (across - chord * across.dot(&chord)).norm()
-    };
-    let w: Vec<f64> = reference.iter().map(width).collect();
+    let w: Vec<f64> = reference.iter().map(spanwise_width).collect();
     // per strip: bounding box of its rings and its widest panel
     let boxes: Vec<(Vec3, Vec3, f64)> = lattice
         .strips

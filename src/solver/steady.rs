@@ -12,7 +12,7 @@ use crate::kernel::{self, SegmentSet, Segments};
 use crate::lattice::validate_inputs;
 use crate::lattice::Lattice;
 use crate::maths::Vec3;
-use crate::solver::influence::{self, Rings, Stretch};
+use crate::solver::influence::{self, spanwise_width, Rings, Stretch};
 use crate::solver::loads;
 pub use crate::solver::sources::K_ENCOUNTER;
 use crate::solver::sources::{segment_distance, Surfaces};
@@ -71,14 +71,6 @@ pub fn strip_wakes(
             (free.finish(), attached.finish())
         })
         .collect()
-}
-
-/// Spanwise width of the panel with corners `c`: the side-to-side distance across
-/// its chord.
-fn spanwise_width(c: &[Vec3; 4]) -> f64 {
-    let across = ((c[1] + c[2]) - (c[0] + c[3])) * 0.5;
-    let chord = ((c[3] + c[2]) - (c[0] + c[1])).normalize();
-    (across - chord * across.dot(&chord)).norm()
 }
 
 /// The velocity that the two trailing legs of strip `s`'s steady wake (along `d`
