@@ -237,20 +237,28 @@ fn reproducible(free_wake: bool) {
     let mut original = sim.clone();
     let mut single = sim.clone();
     for k in 15..20 {
+        let what = format!("step {k}, free wake {free_wake}");
         let i = inputs(k, n, alpha());
-        original.set_inputs(&i).unwrap();
-        restored.set_inputs(&i).unwrap();
-        single.set_inputs(&i).unwrap();
-        let a = original.step(0.01).unwrap();
-        let b = restored.step(0.01).unwrap();
-        let c = rayon::ThreadPoolBuilder::new()
-            .num_threads(1)
-            .build()
-            .unwrap()
-            .install(|| single.step(0.01).unwrap());
-        assert_eq!(a, b, "state restore, step {k}, free wake {free_wake}");
-        assert_eq!(a, c, "one thread, step {k}, free wake {free_wake}");
+        step_alike([&mut original, &mut restored, &mut single], &i, &what);
     }
+}
+
+/// One 0.01 s step of `original`, `restored` and `single` (the last in a
+/// one-thread pool) at inputs `i`: the same loads, bit for bit.
+fn step_alike(sims: [&mut Simulation; 3], i: &Inputs, what: &str) {
+    let [original, restored, single] = sims;
+    original.set_inputs(i).unwrap();
+    restored.set_inputs(i).unwrap();
+    single.set_inputs(i).unwrap();
+    let a = original.step(0.01).unwrap();
+    let b = restored.step(0.01).unwrap();
+    let c = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+        .install(|| single.step(0.01).unwrap());
+    assert_eq!(a, b, "state restore, {what}");
+    assert_eq!(a, c, "one thread, {what}");
 }
 
 #[test]
@@ -277,19 +285,8 @@ fn the_first_step_after_a_start_is_reproducible_across_threads_and_state_restore
             let mut single = original.clone();
             for k in 1..4 {
                 let i = inputs(if moved { k } else { 0 }, n, alpha());
-                original.set_inputs(&i).unwrap();
-                restored.set_inputs(&i).unwrap();
-                single.set_inputs(&i).unwrap();
-                let a = original.step(0.01).unwrap();
-                let b = restored.step(0.01).unwrap();
-                let c = rayon::ThreadPoolBuilder::new()
-                    .num_threads(1)
-                    .build()
-                    .unwrap()
-                    .install(|| single.step(0.01).unwrap());
                 let what = format!("step {k}, free wake {free_wake}, controls moved {moved}");
-                assert_eq!(a, b, "state restore, {what}");
-                assert_eq!(a, c, "one thread, {what}");
+                step_alike([&mut original, &mut restored, &mut single], &i, &what);
             }
         }
     }
