@@ -74,8 +74,10 @@ NOT_ASSERTED = {
                                    "is within 2.0 % (test_against_avl_with_joined_components)",
     ("supergee", "CL_delta_camber", 5.0): "as CL_alpha (+4.2 % against AVL with one COMPONENT)",
     ("supergee", "Cm_delta_camber"): "as CL_alpha: the camber flap's wake at the tail",
-    ("longwing", "CL_delta_flap"): "+5.0 to +5.4 %: chordwise discretisation; both codes "
-                                   "rise towards one limit when refined (+1.9 % at 4x)",
+    ("longwing", "CL_delta_flap"): "+5.0 to +5.4 %: AVL's discretisation error at the "
+                                   "file's 8 chordwise panels (the hinge inside a panel); "
+                                   "refined, the two codes' limits agree within 0.5 % "
+                                   "(tools/avl_chordwise_convergence.py)",
     ("longwing", "Cl_delta_aileron"): "as CL_delta_flap",
 }
 
