@@ -8,7 +8,7 @@ use crate::support::{cdylib, doublet, output_names, transport, Slave};
 use std::ffi::{c_void, CStr, CString};
 use std::sync::Mutex;
 use uvlm::fmi::fmi3_types::*;
-use uvlm::fmi::types::{FMI2_ERROR, FMI2_OK};
+use uvlm::fmi::types::{FMI2_ERROR, FMI2_OK, FMI2_WARNING};
 use uvlm::fmi::{FmiVersion, Model};
 
 type Instantiate = unsafe extern "C" fn(
@@ -59,19 +59,21 @@ struct Api {
     dependencies: Dependencies,
 }
 
+/// The FMI 3.0 FMU of the default aircraft.
 fn api() -> &'static Api {
     static API: std::sync::OnceLock<Api> = std::sync::OnceLock::new();
-    API.get_or_init(|| {
-        let root = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("fmu-fmi3");
+    API.get_or_init(|| Api::of(&crate::support::aircraft(), "transport"))
+}
+
+impl Api {
+    /// Packs the FMI 3.0 FMU of `aircraft` around this build's cdylib, unpacks it
+    /// into a folder of its own (`tag`) and loads its functions.
+    fn of(aircraft: &std::path::Path, tag: &str) -> Api {
+        let root = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("fmu3-{tag}"));
         let _ = std::fs::remove_dir_all(&root);
-        let file = root.join("transport3.fmu");
-        let (model, _) = fmu_build::build(
-            &crate::support::aircraft(),
-            FmiVersion::Fmi3,
-            Some(&file),
-            Some(&cdylib()),
-        )
-        .expect("fmu-build --fmi-version 3");
+        let file = root.join(format!("{tag}3.fmu"));
+        let (model, _) = fmu_build::build(aircraft, FmiVersion::Fmi3, Some(&file), Some(&cdylib()))
+            .expect("fmu-build --fmi-version 3");
         let dir = root.join("unpacked");
         zip::ZipArchive::new(std::fs::File::open(&file).unwrap())
             .unwrap()
@@ -104,7 +106,7 @@ fn api() -> &'static Api {
             model,
             _lib: lib,
         }
-    })
+    }
 }
 
 type Sink = Mutex<Vec<(fmi3Status, String, String)>>;
@@ -122,13 +124,22 @@ unsafe extern "C" fn logger(
 
 /// One FMI 3.0 instance with its log, freed on drop.
 struct Instance3 {
+    api: &'static Api,
     c: fmi3Instance,
     log: Box<Sink>,
 }
 
 impl Instance3 {
     fn try_new(token: &str, event_mode: bool) -> Result<Instance3, Vec<String>> {
-        let a = api();
+        Instance3::try_new_of(api(), token, event_mode)
+    }
+
+    /// An instance of the FMU `a`, logging on.
+    fn try_new_of(
+        a: &'static Api,
+        token: &str,
+        event_mode: bool,
+    ) -> Result<Instance3, Vec<String>> {
         let log = Box::<Sink>::default();
         let name = CString::new("fmi3").unwrap();
         let token = CString::new(token).unwrap();
@@ -151,7 +162,7 @@ impl Instance3 {
         if c.is_null() {
             return Err(log.lock().unwrap().iter().map(|m| m.2.clone()).collect());
         }
-        Ok(Instance3 { c, log })
+        Ok(Instance3 { api: a, c, log })
     }
 
     fn new() -> Instance3 {
@@ -173,9 +184,12 @@ impl Instance3 {
     }
 
     fn set(&self, names: &[&str], values: &[f64]) -> fmi3Status {
-        let vrs: Vec<u32> = names.iter().map(|n| Self::vr(n)).collect();
+        let vrs: Vec<u32> = names
+            .iter()
+            .map(|n| self.api.model.table.vr(n).unwrap())
+            .collect();
         unsafe {
-            (api().set_f64)(
+            (self.api.set_f64)(
                 self.c,
                 vrs.as_ptr(),
                 vrs.len(),
@@ -188,7 +202,7 @@ impl Instance3 {
     fn get(&self, vrs: &[u32]) -> (fmi3Status, Vec<f64>) {
         let mut out = vec![f64::NAN; vrs.len()];
         let s = unsafe {
-            (api().get_f64)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len())
+            (self.api.get_f64)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len())
         };
         (s, out)
     }
@@ -197,7 +211,7 @@ impl Instance3 {
     fn step(&self, t: f64, h: f64) -> (fmi3Status, [u8; 3], f64) {
         let (mut e, mut te, mut er, mut last) = (9u8, 9u8, 9u8, f64::NAN);
         let s = unsafe {
-            (api().do_step)(
+            (self.api.do_step)(
                 self.c, t, h, FMI3_FALSE, &mut e, &mut te, &mut er, &mut last,
             )
         };
@@ -207,7 +221,7 @@ impl Instance3 {
 
 impl Drop for Instance3 {
     fn drop(&mut self) {
-        unsafe { (api().free)(self.c) }
+        unsafe { (self.api.free)(self.c) }
     }
 }
 
@@ -332,4 +346,49 @@ fn outputs_equal_the_fmi2_fmu_bit_for_bit() {
         three.get(&[Instance3::vr("CL")]).1[0] > 0.05,
         "a flight with lift"
     );
+}
+
+/// The initialization's resolution check logs through FMI 3.0's callback as it does
+/// through FMI 2.0's (tests/fmu/resolution.rs): `tests/data/junction_crossing.toml`,
+/// whose fuselage's edge trailing leg passes a fin root's collocation point closer
+/// than the strips resolve, warns once, with status fmi3Warning (1, as fmi2Warning) and category
+/// logStatusWarning, and still initializes; the default aircraft warns not at all.
+#[test]
+fn an_unresolved_crossing_is_logged_as_a_warning_through_fmi3() {
+    static CROSSING: std::sync::OnceLock<Api> = std::sync::OnceLock::new();
+    let file =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/junction_crossing.toml");
+    let crossing = CROSSING.get_or_init(|| Api::of(&file, "junction_crossing"));
+    let warnings = |a: &'static Api| {
+        let s =
+            Instance3::try_new_of(a, &a.model.guid, false).expect("fmi3InstantiateCoSimulation");
+        let (sa, ca) = 2f64.to_radians().sin_cos();
+        assert_eq!(s.set(&["u", "w"], &[50.0 * ca, 50.0 * sa]), FMI2_OK);
+        let init = unsafe { (a.enter_init)(s.c, FMI3_FALSE, 0.0, 0.0, FMI3_FALSE, 0.0) };
+        assert_eq!(init, FMI2_OK);
+        assert_eq!(unsafe { (a.exit_init)(s.c) }, FMI2_OK);
+        let log = std::mem::take(&mut *s.log.lock().unwrap());
+        let (status, cl) = s.get(&[a.model.table.vr("CL").unwrap()]);
+        assert_eq!(status, FMI2_OK);
+        assert!(cl[0].is_finite());
+        log.into_iter()
+            .filter(|(_, _, m)| {
+                m.contains("closer than the lattice resolves")
+                    || m.contains("does not resolve this crossing")
+            })
+            .collect::<Vec<_>>()
+    };
+    let found = warnings(crossing);
+    assert!(!found.is_empty(), "no warning about the crossing");
+    for (status, category, text) in &found {
+        assert_eq!(*status, FMI2_WARNING, "{text}");
+        assert_eq!(category, "logStatusWarning", "{text}");
+    }
+    assert!(
+        found
+            .iter()
+            .any(|(_, _, m)| m.contains("\"Fuselage\"") && m.contains("\"Fin\"")),
+        "{found:?}"
+    );
+    assert!(warnings(api()).is_empty(), "the default aircraft warned");
 }
