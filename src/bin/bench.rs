@@ -107,9 +107,13 @@ fn traced(
     sim.reset_timings();
     let out = (0..steps)
         .map(|_| {
-            // the rows the multi-rate convection evaluates (its rate cap, 16)
+            // the rows the multi-rate convection evaluates
             let due_rows = if free {
-                sim.wake().due_rows(16).iter().filter(|d| **d).count()
+                sim.wake()
+                    .due_rows(&sim.convection_rates())
+                    .iter()
+                    .filter(|d| **d)
+                    .count()
             } else {
                 0
             };

@@ -51,7 +51,9 @@
 //! changes slowly along its path; its induced velocity (Eq. 3.23 without the wind)
 //! is evaluated every m steps, m the weight of its lighter neighbouring ring row,
 //! and held in between ([`Wake::due_rows`], [`Wake::hold`]); the uniform wind
-//! and the gust are added at every step. The rows of one weight are staggered, one
+//! and the gust are added at every step. An unmerged vertex row farther than a
+//! given distance from the aircraft is evaluated at least every second step
+//! ([`Wake::rates`]; the distance and what it costs: `src/unsteady`). The rows of one weight are staggered, one
 //! in m of them evaluated per step, so the cost per step stays flat. What is held
 //! is part of the state (serialised), so a restored state goes on bit-identically.
 
@@ -108,6 +110,16 @@ struct Held {
 /// changes the velocity a leg induces at distance h by the factor
 /// 1 - h^2 / (2 L^2), at most 5e-9 for points within [`CLOSURE_LENGTH`]^-1 L.
 pub const CLOSURE_LENGTH: f64 = 1e4;
+
+/// How often the multi-rate convection evaluates each vertex row this step
+/// ([`Wake::rates`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rates {
+    /// No row slower than every `max`-th step (1: every row at every step).
+    max: u32,
+    /// Per vertex row, the rate its distance from the aircraft allows at least.
+    floor: Vec<u32>,
+}
 
 impl Wake {
     /// An empty wake for strips whose trailing-edge corners `(a, b)` are given
@@ -272,10 +284,34 @@ impl Wake {
         }
     }
 
+    /// The evaluation rates of the multi-rate convection for this step: no row
+    /// slower than every `max`-th step, and a row whose nearest vertex lies `far`
+    /// or more from `origin` (earth frame, as the rows) at least every second
+    /// step, merged or not (module doc).
+    pub fn rates(&self, max: u32, origin: &Vec3, far: f64) -> Rates {
+        let floor = self
+            .rows
+            .iter()
+            .map(|row| {
+                let near = row
+                    .iter()
+                    .map(|p| (p - origin).norm())
+                    .fold(f64::INFINITY, f64::min);
+                if near >= far {
+                    2
+                } else {
+                    1
+                }
+            })
+            .collect();
+        Rates { max, floor }
+    }
+
     /// Evaluation rate of vertex row `j`: every `m`-th step, `m` the weight of its
     /// lighter neighbouring ring row (1 for the attached row and every row next to
-    /// an unmerged one) up to `max_rate` (module doc: multi-rate convection).
-    fn rate(&self, j: usize, max_rate: u32) -> u32 {
+    /// an unmerged one), at least the row's floor of `rates` (2 far from the
+    /// aircraft), up to their `max` (module doc: multi-rate convection).
+    fn rate(&self, j: usize, rates: &Rates) -> u32 {
         if j == 0 {
             return 1;
         }
@@ -284,24 +320,30 @@ impl Wake {
         } else {
             u32::MAX
         };
-        self.weight(j - 1).min(behind).min(max_rate).max(1)
+        let floor = rates.floor.get(j).copied().unwrap_or(1);
+        self.weight(j - 1)
+            .min(behind)
+            .max(floor)
+            .min(rates.max)
+            .max(1)
     }
 
     /// Which vertex rows get their induced velocity evaluated this step (the
     /// others are given the one held from their last evaluation by
-    /// [`Wake::hold`]); `max_rate` 1 evaluates every row. A row of rate m is due
+    /// [`Wake::hold`]); `rates` of [`Wake::rates`] with `max` 1 evaluates every
+    /// row. A row of rate m is due
     /// every m-th step, or when nothing is held for it or what is held is m steps
     /// old (its rate changed). Its phase is its shed number divided by m: the
     /// rows of one weight are spaced by it, so one in m of them is due each
     /// step and the cost per step stays flat.
-    pub fn due_rows(&self, max_rate: u32) -> Vec<bool> {
+    pub fn due_rows(&self, rates: &Rates) -> Vec<bool> {
         let mut older = 0u64;
         (0..self.rows.len())
             .map(|j| {
                 if j > 0 {
                     older += u64::from(self.weight(j - 1));
                 }
-                let m = self.rate(j, max_rate);
+                let m = self.rate(j, rates);
                 let held = self.held.get(j).and_then(Option::as_ref);
                 let number = self.shed.saturating_sub(older);
                 m == 1
@@ -324,14 +366,15 @@ impl Wake {
     /// The induced velocity of every vertex ([`Wake::vertices`] order) from
     /// `fresh`, those of the rows `due` selects ([`Wake::vertices_of`] order),
     /// and the velocities held for the others; keeps the fresh ones of the rows
-    /// of rate above 1 for their next steps and ages the held ones.
-    pub fn hold(&mut self, due: &[bool], fresh: &[Vec3], max_rate: u32) -> Vec<Vec3> {
+    /// of rate above 1 for their next steps and ages the held ones; `rates` as
+    /// given to [`Wake::due_rows`].
+    pub fn hold(&mut self, due: &[bool], fresh: &[Vec3], rates: &Rates) -> Vec<Vec3> {
         let n = self.n_vertices;
         self.held.resize(self.rows.len(), None);
         let mut fresh = fresh.chunks(n);
         let mut out = Vec::with_capacity(self.rows.len() * n);
         for (j, &due) in due.iter().enumerate() {
-            let m = self.rate(j, max_rate);
+            let m = self.rate(j, rates);
             if due {
                 let v = fresh.next().expect("one fresh row per due row");
                 out.extend_from_slice(v);
@@ -880,29 +923,52 @@ mod tests {
     }
 
     /// Multi-rate convection: near rows are evaluated every step, a row between
-    /// ring rows of weight w every w steps (what it is given never w steps old;
+    /// ring rows of weight w every w steps, an unmerged row beyond the distance
+    /// of [`Wake::rates`] every 2 (what it is given never that many steps old;
     /// once more at the start, when nothing is held) and one in w of those at
     /// each step (reference: the rule of [`Wake::due_rows`]
     /// counted over 64 steps of a still wake); what is held is what was
     /// evaluated, and shedding and merging keep it with its row.
     #[test]
     fn far_rows_are_evaluated_at_their_rate_staggered() {
+        // rows 0.3 apart along x: beyond 1.0 the rows from the fourth on
+        let mut far = wake(12);
+        let r = far.rates(16, &Vec3::zeros(), 1.0);
+        let rates = evaluate_64_steps(&mut far, &r);
+        assert!(rates[..4].iter().all(|&m| m == 1) && rates[4..].iter().all(|&m| m == 2));
         let mut w = wake(12);
         w.coarsen(&Vec3::new(0.0, 0.5, 0.0), 0.5, 8);
-        let rows = w.rows.len();
-        let rates: Vec<u32> = (0..rows).map(|j| w.rate(j, 16)).collect();
+        let r = w.rates(16, &Vec3::zeros(), f64::INFINITY);
+        let rates = evaluate_64_steps(&mut w, &r);
         assert!(rates[0] == 1 && rates.iter().any(|&m| m >= 4), "{rates:?}");
+        // a new row and a merge keep the held velocities with their rows
+        let held: Vec<_> = w.held.iter().cloned().collect();
+        let row0 = w.rows[0].clone();
+        w.shed(row0, vec![2.0; 3], 0, 0.0);
+        assert_eq!(w.held.len(), w.rows.len());
+        assert!(w.held[0].is_none() && w.held.iter().skip(1).eq(held.iter()));
+        w.coarsen(&Vec3::new(0.0, 0.5, 0.0), 0.5, 8);
+        assert_eq!(w.held.len(), w.rows.len());
+        assert!(w.check(3).is_ok());
+    }
+
+    /// 64 steps of the still wake `w` at `rates`, checked: each row evaluated
+    /// at its rate, the velocity given that of its last evaluation, rows of rate
+    /// 2 staggered. Returns the rates.
+    fn evaluate_64_steps(w: &mut Wake, r: &Rates) -> Vec<u32> {
+        let rows = w.rows.len();
+        let rates: Vec<u32> = (0..rows).map(|j| w.rate(j, r)).collect();
         let mut counts = vec![0u32; rows];
         let mut last = vec![0u32; rows];
         for step in 1..=64u32 {
-            let due = w.due_rows(16);
+            let due = w.due_rows(r);
             let fresh: Vec<Vec3> = due
                 .iter()
                 .enumerate()
                 .filter(|(_, d)| **d)
                 .flat_map(|(j, _)| vec![Vec3::new(j as f64, step as f64, 0.0); w.n_vertices])
                 .collect();
-            let v = w.hold(&due, &fresh, 16);
+            let v = w.hold(&due, &fresh, r);
             for j in 0..rows {
                 if due[j] {
                     counts[j] += 1;
@@ -934,15 +1000,7 @@ mod tests {
                 counts[j]
             );
         }
-        // a new row and a merge keep the held velocities with their rows
-        let held: Vec<_> = w.held.iter().cloned().collect();
-        let row0 = w.rows[0].clone();
-        w.shed(row0, vec![2.0; 3], 0, 0.0);
-        assert_eq!(w.held.len(), w.rows.len());
-        assert!(w.held[0].is_none() && w.held.iter().skip(1).eq(held.iter()));
-        w.coarsen(&Vec3::new(0.0, 0.5, 0.0), 0.5, 8);
-        assert_eq!(w.held.len(), w.rows.len());
-        assert!(w.check(3).is_ok());
+        rates
     }
 
     /// A row shorter than the minimum is not shed: the newest ring row is

@@ -27,7 +27,7 @@ use crate::solver::influence::{self, PointInfluence, Rings, Stretch};
 use crate::solver::kinematics::{self, Deformation};
 use crate::solver::loads::{self, PanelLoads};
 use crate::solver::sources::{Sources, Surfaces, K_ENCOUNTER};
-use crate::solver::wake::Wake;
+use crate::solver::wake::{Rates, Wake};
 use crate::treecode::{Forest, Tree};
 use nalgebra::{DMatrix, DVector, Dyn, Matrix3, LU};
 use rayon::prelude::*;
@@ -181,7 +181,8 @@ fn check_deformation(lattice: &Lattice, d: &Deformation) -> Result<()> {
 ///    with core k_wing eps, wake-induced with k_wake eps, plus the uniform wind and
 ///    the discrete gust where each vertex is; rigid wake: the uniform wind only;
 ///    Eq. 3.23; in the fast evaluation the induced part of the merged far rows is
-///    evaluated every few steps and held in between, [`CONVECTION_MAX_RATE`]);
+///    evaluated every few steps, of the rows beyond a span every second step, and
+///    held in between, [`CONVECTION_MAX_RATE`], [`CONVECTION_SLOW_SPANS`]);
 ///    the air mass, and the gust frozen in it, drifts with `wind_n/e/d`;
 /// 2. move the aircraft, R0 += A_V V dt (Eq. 3.8, 3.9), attitude from the inputs;
 /// 3. attach a new wake row at the trailing-edge rings' back corners; the new ring
@@ -476,6 +477,19 @@ const COARSEN_MAX_WEIGHT: u32 = 16;
 /// a sixth of the convection (the far rows are the cheap ones;
 /// docs/performance.md).
 const CONVECTION_MAX_RATE: u32 = 16;
+/// ... and every vertex row farther than this many reference spans from the
+/// aircraft, merged or not, at least every second step. Measured against the same
+/// fast run with every row at every step (`uvlm unsteady` on
+/// `aircraft/rect_ar4.toml`, impulsive start at 5 deg, U dt / c = 1/16, 152
+/// steps, the free wake 2.4 spans long at the end; the largest difference over the
+/// run relative to the largest force and moment coefficient): 3.4e-6 of the
+/// forces and 5.2e-6 of the moments at constant alpha, 1.1e-5 and 1.2e-5 with a
+/// pitch oscillation of 4 deg at 3 Hz (reduced frequency 0.94); from half a
+/// span 2.8e-5 and 5.7e-5, from one span at every fourth step 4.8e-5. The
+/// budget of tests/validation/fast_vs_direct.rs is unchanged within 1e-5 (150
+/// steps 1.5e-5 against 1.8e-5 before). It saves a sixth to a third of case
+/// 1's convection (docs/performance.md).
+const CONVECTION_SLOW_SPANS: f64 = 1.0;
 /// Ring rows per block of a rigid wake's treecodes ([`Wake::blocks`]): per step
 /// the newest and the oldest block are rebuilt, the others kept.
 const WAKE_BLOCK_ROWS: usize = 8;
@@ -2075,6 +2089,22 @@ impl Simulation {
         }
     }
 
+    /// How often the free wake's convection evaluates each vertex row now
+    /// ([`Wake::rates`]): in the fast evaluation the merged rows at their weights
+    /// up to [`CONVECTION_MAX_RATE`] and every row beyond
+    /// [`CONVECTION_SLOW_SPANS`] at least every second step; in the direct one
+    /// every row at every step.
+    pub fn convection_rates(&self) -> Rates {
+        let origin = &self.placement.r0;
+        match self.evaluation {
+            Evaluation::Fast => {
+                let far = CONVECTION_SLOW_SPANS * self.lattice.reference.span;
+                self.wake.rates(CONVECTION_MAX_RATE, origin, far)
+            }
+            Evaluation::Direct => self.wake.rates(1, origin, f64::INFINITY),
+        }
+    }
+
     /// Velocities (earth frame) of the wake vertices at the current time: the
     /// induced part evaluated at the rows due ([`Wake::due_rows`], every row in
     /// the direct evaluation), held for the others ([`Wake::hold`]), plus the
@@ -2085,13 +2115,10 @@ impl Simulation {
         if !self.settings.free_wake {
             return Ok(vec![wind; all.len()]);
         }
-        let max_rate = match self.evaluation {
-            Evaluation::Fast => CONVECTION_MAX_RATE,
-            Evaluation::Direct => 1,
-        };
-        let due = self.wake.due_rows(max_rate);
+        let rates = self.convection_rates();
+        let due = self.wake.due_rows(&rates);
         let fresh = self.induced_at_wake(&self.wake.vertices_of(&due), flight)?;
-        let mut out = self.wake.hold(&due, &fresh, max_rate);
+        let mut out = self.wake.hold(&due, &fresh, &rates);
         for v in out.iter_mut() {
             *v += wind;
         }

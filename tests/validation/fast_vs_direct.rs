@@ -318,8 +318,11 @@ fn control_moves_give_the_loads_of_a_full_rebuild() {
         .iter()
         .position(|c| c.name == "aileron")
         .expect("transport has an aileron");
+    // a wake of 4 rows of 0.4 m, within a span of the transport (2.04 m), where
+    // the fast convection evaluates every row at every step: what is compared is
+    // the control moves' updates, not the multi-rate convection's hold
     let settings = Settings {
-        max_wake_rows: 8,
+        max_wake_rows: 4,
         k_wake: 0.05,
         ..Settings::default()
     };
@@ -380,4 +383,66 @@ fn control_moves_give_the_loads_of_a_full_rebuild() {
     // between the two evaluations (1.0e-8 measured with it); the wing treecode at
     // the wake vertices at its angle for the 1e-4 budget adds about 6e-8.
     assert!(worst < 1e-6, "{worst:e}");
+}
+
+/// Largest difference of the components of `a` and `b` over a whole run, forces
+/// relative to the largest force component of `b` in the run, moments to its
+/// largest moment component.
+fn worst_of_run(a: &[Loads], b: &[Loads]) -> f64 {
+    let largest = |f: fn(&Loads) -> [f64; 3]| {
+        b.iter()
+            .flat_map(|x| f(x).map(f64::abs))
+            .fold(0.0, f64::max)
+    };
+    let (fmax, mmax) = (largest(|x| x.force), largest(|x| x.moment));
+    a.iter()
+        .zip(b)
+        .map(|(a, b)| {
+            let d = difference(a, b);
+            let f = d.force.iter().map(|v| v.abs()).fold(0.0, f64::max);
+            let m = d.moment.iter().map(|v| v.abs()).fold(0.0, f64::max);
+            (f / fmax).max(m / mmax)
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Bang-bang controls: the flap and the aileron jump by 20 deg for three steps in
+/// seven, on top of the 2-4 deg moving at 0.7 rad per step, 150 steps with the
+/// default 100 rows (the wing's bound circulation, and with it the velocity at
+/// the far rows that the multi-rate convection holds, changes by its own order
+/// from step to step). Against the full-rate, uncoarsened direct run within the
+/// budget, relative to the run's largest force and moment components: in such a
+/// run every moment component passes near zero at some step, where a step's own
+/// largest component would measure the rounding of the direct sum (3.4e-4 of it
+/// there with the far rows at every step, 4.6e-5 of the run's largest).
+#[test]
+fn bang_bang_controls_stay_within_the_budget() {
+    let l = small_wing();
+    let n = l.controls.len();
+    let schedule = |k: usize| {
+        let mut i = inputs(k, n, alpha());
+        let jump = if k % 7 < 3 { 20f64.to_radians() } else { 0.0 };
+        for (c, d) in i.deflections.iter_mut().enumerate() {
+            let sign = if c == 0 { 1.0 } else { -1.0 };
+            *d = sign * jump + (2.0 + c as f64).to_radians() * (0.7 * k as f64 + c as f64).sin();
+        }
+        i
+    };
+    let run = |evaluation| {
+        let mut sim = Simulation::new(l.clone(), Settings::default()).unwrap();
+        sim.set_evaluation(evaluation);
+        sim.set_inputs(&schedule(0)).unwrap();
+        let mut out = vec![sim.initialize().unwrap()];
+        for k in 1..=150 {
+            sim.set_inputs(&schedule(k)).unwrap();
+            out.push(sim.step(0.01).unwrap());
+        }
+        out
+    };
+    let (fast, direct) = (run(Evaluation::Fast), run(Evaluation::Direct));
+    let worst = worst_of_run(&fast, &direct);
+    eprintln!(
+        "bang-bang controls, 150 steps: loads differ by at most {worst:.2e} of the run's largest"
+    );
+    assert!(worst < BUDGET, "{worst:e}");
 }
