@@ -3,8 +3,8 @@ NACA 0012 sections: the VLM meshes the mean camber line, which is flat.
 
 Flat rectangular AR 4 wing (chord 1 m, span 4 m), 4 chordwise x 24 spanwise panels
 (uniform), alpha 5 deg, U dt / c = 1/16, 152 steps from an impulsive start, static
-geometry; once with the prescribed (rigid) wake and once with the free wake.
-Prints `peer_<wake>_ms_per_step = X` lines that bench-peer reads.
+geometry; once with the prescribed (rigid) wake and once with the free wake, each
+after an untimed run of 8 steps (numba's compilation). Prints `peer_<wake>_ms_per_step = X` lines that bench-peer reads.
 """
 
 import time
@@ -16,7 +16,7 @@ CHORD = 1.0
 STEPS = 152
 
 
-def problem():
+def problem(steps=STEPS):
     wing = ps.geometry.wing.Wing(
         name="AR4",
         symmetric=True,
@@ -63,12 +63,19 @@ def problem():
         airplane_movements=[am],
         operating_point_movement=opm,
         delta_time=CHORD / (16.0 * SPEED),
-        num_steps=STEPS,
+        num_steps=steps,
     )
     return ps.problems.UnsteadyProblem(movement=movement)
 
 
 def main():
+    # PteraSoftware compiles its kernels with numba on first use (and may cache
+    # them on disk): a short run of each wake model first, untimed, so that the
+    # timed runs measure the solver and not the compiler, whatever the cache holds
+    for prescribed in [True, False]:
+        ps.unsteady_ring_vortex_lattice_method.UnsteadyRingVortexLatticeMethodSolver(
+            problem(8)
+        ).run(prescribed_wake=prescribed, calculate_streamlines=False, show_progress=False)
     for prescribed, label in [(True, "rigid"), (False, "free")]:
         solver = ps.unsteady_ring_vortex_lattice_method.UnsteadyRingVortexLatticeMethodSolver(
             problem()
