@@ -18,7 +18,12 @@
 //! |du| <= S (P + 2) theta^(P+1) / ((1 - theta) (R - rho)^2),
 //! S = sum_j |g_j| L_j its absolute strength (the remainder of the Taylor series of
 //! grad 1/|d - s| for |s| <= rho), and is in practice far smaller (closed rings: the
-//! low moments of a wake cluster nearly cancel). [`Tree::induced`] is checked against
+//! low moments of a wake cluster nearly cancel). An accepted cluster well inside
+//! the angle, rho / R below theta, is expanded only to the lowest order p whose
+//! bound at its own ratio is within that of order P at theta
+//! (`coefficients_for`): every accepted cluster keeps the bound the acceptance
+//! allows one, and the far ones, the many, cost fewer terms (the coefficients of
+//! order p are the first of those of P). [`Tree::induced`] is checked against
 //! the direct sum in the tests.
 //!
 //! Segments with the cores of 3.3.6 ([`Tree::with_core`]: the wing, seen from the
@@ -76,7 +81,32 @@ const P: usize = 4;
 const LEAF: usize = 48;
 /// Number of moments (|k| <= P) and of Taylor coefficients (|k| <= P + 1).
 const NM: usize = (P + 1) * (P + 2) * (P + 3) / 6;
-const NC: usize = (P + 2) * (P + 3) * (P + 4) / 6;
+const NC: usize = coefficients(P);
+
+/// Number of Taylor coefficients (|k| <= p + 1) of the expansion of order p: in
+/// graded order, those of a lower order are the first ones of a higher.
+const fn coefficients(p: usize) -> usize {
+    (p + 2) * (p + 3) * (p + 4) / 6
+}
+
+/// Whether the first `n` coefficients are those of an order below P.
+const fn end_of_an_order(n: usize) -> bool {
+    n == coefficients(1) || n == coefficients(2) || n == coefficients(3)
+}
+
+/// The coefficients with which an accepted cluster is expanded: those of the
+/// lowest order p whose truncation bound at the cluster's own ratio rho / R,
+/// (p + 2) ratio^(p+1) / (1 - ratio), is within that of order P at the opening
+/// angle, (P + 2) theta^(P+1) / (1 - theta) (module doc), so that no accepted
+/// cluster's bound exceeds what the acceptance allows one at order P. A cluster
+/// well inside the angle needs fewer terms: at theta 0.3 order 1 from a ratio of
+/// 0.07, order 2 from 0.13, order 3 from 0.21.
+fn coefficients_for(ratio: f64, theta: f64) -> usize {
+    let limit = (P + 2) as f64 * theta.powi(P as i32 + 1);
+    (1..P)
+        .find(|&p| (p + 2) as f64 * ratio.powi(p as i32 + 1) <= limit)
+        .map_or(NC, coefficients)
+}
 
 /// Multi-indices (kx, ky, kz) with |k| <= P + 1 in graded order (|k| ascending,
 /// then kx and ky descending): the first NM are those of the moments.
@@ -722,18 +752,16 @@ impl Tree {
                 && node.radius < theta * dist
                 && dist - node.radius >= core_reach * node.core;
             let v = if far {
+                let n = coefficients_for(node.radius / dist, theta);
+                let (c, f) = (&node.center, &self.far[id]);
                 match isa {
                     #[cfg(target_arch = "x86_64")]
                     // SAFETY: `isa` is Avx512 only where the processor has AVX-512F.
-                    Isa::Avx512 => unsafe {
-                        expansion_avx512(&node.center, &self.far[id], &px, &py, &pz)
-                    },
+                    Isa::Avx512 => unsafe { expansion_avx512(c, f, n, &px, &py, &pz) },
                     #[cfg(target_arch = "x86_64")]
                     // SAFETY: `isa` is Avx2 only where the processor has AVX2 and FMA.
-                    Isa::Avx2 => unsafe {
-                        expansion_avx2(&node.center, &self.far[id], &px, &py, &pz)
-                    },
-                    _ => expansion(&node.center, &self.far[id], &px, &py, &pz),
+                    Isa::Avx2 => unsafe { expansion_avx2(c, f, n, &px, &py, &pz) },
+                    _ => expansion(c, f, n, &px, &py, &pz),
                 }
             } else if let Some((l, r)) = node.children {
                 // right first so that the left subtree is summed first
@@ -915,6 +943,7 @@ struct Work {
 fn expansion(
     center: &Vec3,
     far: &[[f64; 3]; NC],
+    n: usize,
     px: &[f64; LANES],
     py: &[f64; LANES],
     pz: &[f64; LANES],
@@ -932,7 +961,7 @@ fn expansion(
         a[0][l] = 1.0 / r2.sqrt();
     }
     let (mut ux, mut uy, mut uz) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
-    for q in 1..NC {
+    for q in 1..n {
         let [m0, m1, m2] = MINUS1[q];
         let [n0, n1, n2] = MINUS2[q];
         let (f1, f2) = FACTORS[q];
@@ -966,6 +995,7 @@ fn expansion(
 unsafe fn expansion_avx512(
     center: &Vec3,
     far: &[[f64; 3]; NC],
+    n: usize,
     px: &[f64; LANES],
     py: &[f64; LANES],
     pz: &[f64; LANES],
@@ -1001,30 +1031,37 @@ unsafe fn expansion_avx512(
     );
     // unrolled (seq!): the table look-ups become constants
     const _: () = assert!(NC == 56, "the unrolled recurrence is written for P = 4");
-    seq_macro::seq!(Q in 1..56 {
-        let [m0, m1, m2] = const { MINUS1[Q] };
-        let [n0, n1, n2] = const { MINUS2[Q] };
-        let (f1, f2) = const { FACTORS[Q] };
-        let s1 = _mm512_fmadd_pd(
-            dz,
-            get(&a, m2),
-            _mm512_fmadd_pd(dy, get(&a, m1), _mm512_mul_pd(dx, get(&a, m0))),
-        );
-        let s2 = _mm512_add_pd(_mm512_add_pd(get(&a, n0), get(&a, n1)), get(&a, n2));
-        let aq = _mm512_mul_pd(
-            _mm512_fmsub_pd(
-                _mm512_set1_pd(f1),
-                s1,
-                _mm512_mul_pd(_mm512_set1_pd(f2), s2),
-            ),
-            inv_r2,
-        );
-        a[Q].write(aq);
-        let [w0, w1, w2] = far[Q];
-        ux = _mm512_fmadd_pd(aq, _mm512_set1_pd(w0), ux);
-        uy = _mm512_fmadd_pd(aq, _mm512_set1_pd(w1), uy);
-        uz = _mm512_fmadd_pd(aq, _mm512_set1_pd(w2), uz);
-    });
+    'orders: {
+        seq_macro::seq!(Q in 1..56 {
+            let [m0, m1, m2] = const { MINUS1[Q] };
+            let [n0, n1, n2] = const { MINUS2[Q] };
+            let (f1, f2) = const { FACTORS[Q] };
+            let s1 = _mm512_fmadd_pd(
+                dz,
+                get(&a, m2),
+                _mm512_fmadd_pd(dy, get(&a, m1), _mm512_mul_pd(dx, get(&a, m0))),
+            );
+            let s2 = _mm512_add_pd(_mm512_add_pd(get(&a, n0), get(&a, n1)), get(&a, n2));
+            let aq = _mm512_mul_pd(
+                _mm512_fmsub_pd(
+                    _mm512_set1_pd(f1),
+                    s1,
+                    _mm512_mul_pd(_mm512_set1_pd(f2), s2),
+                ),
+                inv_r2,
+            );
+            a[Q].write(aq);
+            let [w0, w1, w2] = far[Q];
+            ux = _mm512_fmadd_pd(aq, _mm512_set1_pd(w0), ux);
+            uy = _mm512_fmadd_pd(aq, _mm512_set1_pd(w1), uy);
+            uz = _mm512_fmadd_pd(aq, _mm512_set1_pd(w2), uz);
+            // the lower orders' coefficients are the first ones (graded order)
+            let end = const { Q + 1 };
+            if end == n && const { end_of_an_order(Q + 1) } {
+                break 'orders;
+            }
+        });
+    }
     let mut u = [[0.0; LANES]; 3];
     // SAFETY: each row of `u` holds LANES = 8 f64, exactly one 512-bit store.
     unsafe {
@@ -1042,6 +1079,7 @@ unsafe fn expansion_avx512(
 unsafe fn expansion_avx2(
     center: &Vec3,
     far: &[[f64; 3]; NC],
+    n: usize,
     px: &[f64; LANES],
     py: &[f64; LANES],
     pz: &[f64; LANES],
@@ -1089,30 +1127,37 @@ unsafe fn expansion_avx2(
             _mm256_setzero_pd(),
         );
         const _: () = assert!(NC == 56, "the unrolled recurrence is written for P = 4");
-        seq_macro::seq!(Q in 1..56 {
-            let [m0, m1, m2] = const { MINUS1[Q] };
-            let [n0, n1, n2] = const { MINUS2[Q] };
-            let (f1, f2) = const { FACTORS[Q] };
-            let s1 = _mm256_fmadd_pd(
-                dz,
-                get(&a, m2),
-                _mm256_fmadd_pd(dy, get(&a, m1), _mm256_mul_pd(dx, get(&a, m0))),
-            );
-            let s2 = _mm256_add_pd(_mm256_add_pd(get(&a, n0), get(&a, n1)), get(&a, n2));
-            let aq = _mm256_mul_pd(
-                _mm256_fmsub_pd(
-                    _mm256_set1_pd(f1),
-                    s1,
-                    _mm256_mul_pd(_mm256_set1_pd(f2), s2),
-                ),
-                inv_r2,
-            );
-            a[Q].write(aq);
-            let [w0, w1, w2] = far[Q];
-            ux = _mm256_fmadd_pd(aq, _mm256_set1_pd(w0), ux);
-            uy = _mm256_fmadd_pd(aq, _mm256_set1_pd(w1), uy);
-            uz = _mm256_fmadd_pd(aq, _mm256_set1_pd(w2), uz);
-        });
+        'orders: {
+            seq_macro::seq!(Q in 1..56 {
+                let [m0, m1, m2] = const { MINUS1[Q] };
+                let [n0, n1, n2] = const { MINUS2[Q] };
+                let (f1, f2) = const { FACTORS[Q] };
+                let s1 = _mm256_fmadd_pd(
+                    dz,
+                    get(&a, m2),
+                    _mm256_fmadd_pd(dy, get(&a, m1), _mm256_mul_pd(dx, get(&a, m0))),
+                );
+                let s2 = _mm256_add_pd(_mm256_add_pd(get(&a, n0), get(&a, n1)), get(&a, n2));
+                let aq = _mm256_mul_pd(
+                    _mm256_fmsub_pd(
+                        _mm256_set1_pd(f1),
+                        s1,
+                        _mm256_mul_pd(_mm256_set1_pd(f2), s2),
+                    ),
+                    inv_r2,
+                );
+                a[Q].write(aq);
+                let [w0, w1, w2] = far[Q];
+                ux = _mm256_fmadd_pd(aq, _mm256_set1_pd(w0), ux);
+                uy = _mm256_fmadd_pd(aq, _mm256_set1_pd(w1), uy);
+                uz = _mm256_fmadd_pd(aq, _mm256_set1_pd(w2), uz);
+                // the lower orders' coefficients are the first ones (graded order)
+                let end = const { Q + 1 };
+            if end == n && const { end_of_an_order(Q + 1) } {
+                    break 'orders;
+                }
+            });
+        }
         // SAFETY: each row of `u` holds LANES = 8 f64; lanes 4 h .. 4 h + 4 are
         // one 256-bit store.
         unsafe {
