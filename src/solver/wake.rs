@@ -53,8 +53,9 @@
 //! and held in between ([`Wake::due_rows`], [`Wake::hold`]); the uniform wind
 //! and the gust are added at every step. An unmerged vertex row farther than a
 //! given distance from the aircraft is evaluated at least every second step
-//! ([`Wake::rates`]; the distance and what it costs: `src/unsteady`). The rows of one weight are staggered, one
-//! in m of them evaluated per step, so the cost per step stays flat. What is held
+//! ([`Wake::rates`]; the distance and what it costs: `src/unsteady`). The rows of
+//! one weight are staggered, one in m of them evaluated per step, so the cost per
+//! step stays flat. What is held
 //! is part of the state (serialised), so a restored state goes on bit-identically.
 
 use crate::kernel::{Field, SegmentSet, Segments};
@@ -110,6 +111,13 @@ struct Held {
 /// changes the velocity a leg induces at distance h by the factor
 /// 1 - h^2 / (2 L^2), at most 5e-9 for points within [`CLOSURE_LENGTH`]^-1 L.
 pub const CLOSURE_LENGTH: f64 = 1e4;
+
+/// Distance from `origin` of the nearest vertex of `row`.
+fn nearest(row: &[Vec3], origin: &Vec3) -> f64 {
+    row.iter()
+        .map(|p| (p - origin).norm())
+        .fold(f64::INFINITY, f64::min)
+}
 
 /// How often the multi-rate convection evaluates each vertex row this step
 /// ([`Wake::rates`]).
@@ -292,17 +300,7 @@ impl Wake {
         let floor = self
             .rows
             .iter()
-            .map(|row| {
-                let near = row
-                    .iter()
-                    .map(|p| (p - origin).norm())
-                    .fold(f64::INFINITY, f64::min);
-                if near >= far {
-                    2
-                } else {
-                    1
-                }
-            })
+            .map(|row| if nearest(row, origin) >= far { 2 } else { 1 })
             .collect();
         Rates { max, floor }
     }
@@ -463,11 +461,6 @@ impl Wake {
     pub fn coarsen(&mut self, origin: &Vec3, reach: f64, max_weight: u32) -> usize {
         self.fill_weights();
         self.held.resize(self.rows.len(), None);
-        let near = |row: &[Vec3]| {
-            row.iter()
-                .map(|p| (p - origin).norm())
-                .fold(f64::INFINITY, f64::min)
-        };
         let mut merges = 0;
         // passes until nothing merges (a laid wake coarsens at once)
         loop {
@@ -477,7 +470,7 @@ impl Wake {
                 let w = self.weight[k];
                 if w == self.weight[k + 1]
                     && 2 * w <= max_weight
-                    && near(&self.rows[k]) >= reach * w as f64
+                    && nearest(&self.rows[k], origin) >= reach * w as f64
                 {
                     let older = self.gamma.remove(k + 1).expect("k + 1 < len");
                     for (g, o) in self.gamma[k].iter_mut().zip(&older) {

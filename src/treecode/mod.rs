@@ -91,20 +91,33 @@ const fn coefficients(p: usize) -> usize {
 
 /// Whether the first `n` coefficients are those of an order below P.
 const fn end_of_an_order(n: usize) -> bool {
-    n == coefficients(1) || n == coefficients(2) || n == coefficients(3)
+    let mut p = 1;
+    while p < P {
+        if n == coefficients(p) {
+            return true;
+        }
+        p += 1;
+    }
+    false
+}
+
+/// (p + 2) ratio^(p+1): the truncation bound of an expansion of order p of a
+/// cluster of ratio rho / R, without the factors the module doc's bound shares
+/// between orders (S / ((1 - ratio) (R - rho)^2)).
+fn truncation(p: usize, ratio: f64) -> f64 {
+    (p + 2) as f64 * ratio.powi(p as i32 + 1)
 }
 
 /// The coefficients with which an accepted cluster is expanded: those of the
-/// lowest order p whose truncation bound at the cluster's own ratio rho / R,
-/// (p + 2) ratio^(p+1) / (1 - ratio), is within that of order P at the opening
-/// angle, (P + 2) theta^(P+1) / (1 - theta) (module doc), so that no accepted
-/// cluster's bound exceeds what the acceptance allows one at order P. A cluster
-/// well inside the angle needs fewer terms: at theta 0.3 order 1 from a ratio of
-/// 0.07, order 2 from 0.13, order 3 from 0.21.
-fn coefficients_for(ratio: f64, theta: f64) -> usize {
-    let limit = (P + 2) as f64 * theta.powi(P as i32 + 1);
+/// lowest order p whose truncation bound at the cluster's own ratio rho / R is
+/// within `limit`, that of order P at the opening angle (`truncation(P, theta)`;
+/// 1 / (1 - ratio) <= 1 / (1 - theta) of the module doc's bound then holds too),
+/// so that no accepted cluster's bound exceeds what the acceptance allows one at
+/// order P. A cluster well inside the angle needs fewer terms: at theta 0.3 order
+/// 1 from a ratio of 0.07, order 2 from 0.13, order 3 from 0.21.
+fn coefficients_for(ratio: f64, limit: f64) -> usize {
     (1..P)
-        .find(|&p| (p + 2) as f64 * ratio.powi(p as i32 + 1) <= limit)
+        .find(|&p| truncation(p, ratio) <= limit)
         .map_or(NC, coefficients)
 }
 
@@ -342,7 +355,7 @@ impl Law {
     /// opening angle `theta` (module doc).
     fn reach(self, theta: f64) -> f64 {
         match self {
-            Law::Core => 2.0 * (1.0 - theta) / ((P + 2) as f64 * theta.powi(P as i32 + 1)),
+            Law::Core => 2.0 * (1.0 - theta) / truncation(P, theta),
             Law::Encounter => ENCOUNTER_REACH,
         }
     }
@@ -740,6 +753,7 @@ impl Tree {
         let gc = (lo + hi) * 0.5;
         let gr = p.iter().map(|q| (q - gc).norm()).fold(0.0, f64::max);
         let core_reach = self.law.reach(theta);
+        let order_limit = truncation(P, theta);
         let core = (!self.core.is_empty()).then_some(&self.core[..]);
         let mut acc = [[0.0; LANES]; 3];
         let stack = &mut work.stack;
@@ -752,7 +766,7 @@ impl Tree {
                 && node.radius < theta * dist
                 && dist - node.radius >= core_reach * node.core;
             let v = if far {
-                let n = coefficients_for(node.radius / dist, theta);
+                let n = coefficients_for(node.radius / dist, order_limit);
                 let (c, f) = (&node.center, &self.far[id]);
                 match isa {
                     #[cfg(target_arch = "x86_64")]
@@ -1056,8 +1070,7 @@ unsafe fn expansion_avx512(
             uy = _mm512_fmadd_pd(aq, _mm512_set1_pd(w1), uy);
             uz = _mm512_fmadd_pd(aq, _mm512_set1_pd(w2), uz);
             // the lower orders' coefficients are the first ones (graded order)
-            let end = const { Q + 1 };
-            if end == n && const { end_of_an_order(Q + 1) } {
+            if const { end_of_an_order(Q + 1) } && Q + 1 == n {
                 break 'orders;
             }
         });
@@ -1152,8 +1165,7 @@ unsafe fn expansion_avx2(
                 uy = _mm256_fmadd_pd(aq, _mm256_set1_pd(w1), uy);
                 uz = _mm256_fmadd_pd(aq, _mm256_set1_pd(w2), uz);
                 // the lower orders' coefficients are the first ones (graded order)
-                let end = const { Q + 1 };
-            if end == n && const { end_of_an_order(Q + 1) } {
+                if const { end_of_an_order(Q + 1) } && Q + 1 == n {
                     break 'orders;
                 }
             });

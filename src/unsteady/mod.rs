@@ -487,8 +487,8 @@ const CONVECTION_MAX_RATE: u32 = 16;
 /// pitch oscillation of 4 deg at 3 Hz (reduced frequency 0.94); from half a
 /// span 2.8e-5 and 5.7e-5, from one span at every fourth step 4.8e-5. The
 /// budget of tests/validation/fast_vs_direct.rs is unchanged within 1e-5 (150
-/// steps 1.5e-5 against 1.8e-5 before). It saves a sixth to a third of case
-/// 1's convection (docs/performance.md).
+/// steps 1.5e-5 against 1.8e-5 before). It saves about a sixth of case 1's
+/// convection (docs/performance.md).
 const CONVECTION_SLOW_SPANS: f64 = 1.0;
 /// Ring rows per block of a rigid wake's treecodes ([`Wake::blocks`]): per step
 /// the newest and the oldest block are rebuilt, the others kept.
