@@ -868,15 +868,7 @@ fn warnings_reach_the_logger_whenever_logging_is_on_and_the_trace_is_opt_in() {
     };
 
     // loggingOn at fmi2Instantiate: the warning with its reason, no trace.
-    let guid = &fmu.model.guid;
-    let s = Slave::try_new(
-        fmu,
-        guid,
-        Some(&fmu.resource_uri()),
-        FMI2_CO_SIMULATION,
-        true,
-    )
-    .unwrap_or_else(|log| panic!("{log:?}"));
+    let s = Slave::logging(fmu);
     assert_eq!(s.set_integer("max_wake_rows", WAKE_ROWS), FMI2_OK);
     s.initialise(&initial_inputs(fmu));
     assert!(s.take_log().is_empty(), "the trace is opt-in");
@@ -960,14 +952,7 @@ fn a_step_of_rounding_noise_keeps_state_and_outputs() {
 #[test]
 fn inputs_outside_their_range_are_accepted_with_a_warning_in_radians() {
     let fmu = transport();
-    let s = Slave::try_new(
-        fmu,
-        &fmu.model.guid,
-        Some(&fmu.resource_uri()),
-        FMI2_CO_SIMULATION,
-        true,
-    )
-    .unwrap();
+    let s = Slave::logging(fmu);
     assert_eq!(s.setup(0.0), FMI2_OK);
     assert_eq!(s.enter_init(), FMI2_OK);
     let elevator = fmu.elevator();

@@ -17,17 +17,6 @@ fn crossing() -> &'static Fmu {
     })
 }
 
-fn logging_slave(fmu: &'static Fmu) -> Slave {
-    Slave::try_new(
-        fmu,
-        &fmu.model.guid,
-        Some(&fmu.resource_uri()),
-        FMI2_CO_SIMULATION,
-        true,
-    )
-    .unwrap_or_else(|log| panic!("fmi2Instantiate failed: {log:?}"))
-}
-
 /// The warnings about an unresolved lattice among `log`: a wake by the plain law
 /// near a collocation point, a lift not smooth in alpha, a lift slope beyond the
 /// planform's.
@@ -42,7 +31,7 @@ fn unresolved(log: &[support::Message]) -> Vec<&support::Message> {
 
 #[test]
 fn unresolved_crossing_is_logged_as_a_warning_once() {
-    let s = logging_slave(crossing());
+    let s = Slave::logging(crossing());
     // 50 m/s at 2 deg angle of attack, where the fuselage's edge trailing leg
     // passes a fin root's collocation point 3.7 cm away by the plain law.
     let (sa, ca) = 2f64.to_radians().sin_cos();
@@ -73,7 +62,7 @@ fn unresolved_crossing_is_logged_as_a_warning_once() {
 
 #[test]
 fn default_aircraft_logs_no_resolution_warning() {
-    let s = logging_slave(support::transport());
+    let s = Slave::logging(support::transport());
     s.initialise(&[]);
     let log = s.take_log();
     assert!(

@@ -343,12 +343,21 @@ impl Slave {
     }
 
     pub fn new(fmu: &'static Fmu) -> Slave {
+        Slave::co_simulation(fmu, false)
+    }
+
+    /// A co-simulation instance with logging on from fmi2Instantiate.
+    pub fn logging(fmu: &'static Fmu) -> Slave {
+        Slave::co_simulation(fmu, true)
+    }
+
+    fn co_simulation(fmu: &'static Fmu, logging_on: bool) -> Slave {
         Slave::try_new(
             fmu,
             &fmu.model.guid,
             Some(&fmu.resource_uri()),
             FMI2_CO_SIMULATION,
-            false,
+            logging_on,
         )
         .unwrap_or_else(|log| panic!("fmi2Instantiate failed: {log:?}"))
     }
