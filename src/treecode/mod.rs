@@ -1001,6 +1001,43 @@ fn expansion(
     [ux, uy, uz]
 }
 
+/// The unrolled recurrence of the Taylor coefficients and their sum with the
+/// far-field vectors (module doc) for `expansion_avx512` and `expansion_avx2`,
+/// whose operations are the same on their registers: the register type's fused
+/// multiply-add, fused multiply-subtract, multiply, add and broadcast. Unrolled by seq!, so the table look-ups become
+/// constants; it stops after the first `$n` coefficients where `$n` ends a lower
+/// order (graded order: its coefficients are the first ones).
+macro_rules! unrolled_far_field {
+    (
+        $fmadd:ident, $fmsub:ident, $mul:ident, $add:ident, $set1:ident;
+        $a:ident, $get:ident, $far:ident, $n:ident, ($dx:ident, $dy:ident, $dz:ident),
+        $inv_r2:ident, ($ux:ident, $uy:ident, $uz:ident)
+    ) => {
+        'orders: {
+            seq_macro::seq!(Q in 1..56 {
+                let [m0, m1, m2] = const { MINUS1[Q] };
+                let [n0, n1, n2] = const { MINUS2[Q] };
+                let (f1, f2) = const { FACTORS[Q] };
+                let s1 = $fmadd(
+                    $dz,
+                    $get(&$a, m2),
+                    $fmadd($dy, $get(&$a, m1), $mul($dx, $get(&$a, m0))),
+                );
+                let s2 = $add($add($get(&$a, n0), $get(&$a, n1)), $get(&$a, n2));
+                let aq = $mul($fmsub($set1(f1), s1, $mul($set1(f2), s2)), $inv_r2);
+                $a[Q].write(aq);
+                let [w0, w1, w2] = $far[Q];
+                $ux = $fmadd(aq, $set1(w0), $ux);
+                $uy = $fmadd(aq, $set1(w1), $uy);
+                $uz = $fmadd(aq, $set1(w2), $uz);
+                if const { end_of_an_order(Q + 1) } && Q + 1 == $n {
+                    break 'orders;
+                }
+            });
+        }
+    };
+}
+
 /// [`expansion`] with AVX-512 intrinsics, one target per lane (the same
 /// operations; the auto-vectorised portable code shuffles the three velocity
 /// components between lanes).
@@ -1043,38 +1080,11 @@ unsafe fn expansion_avx512(
         _mm512_setzero_pd(),
         _mm512_setzero_pd(),
     );
-    // unrolled (seq!): the table look-ups become constants
     const _: () = assert!(NC == 56, "the unrolled recurrence is written for P = 4");
-    'orders: {
-        seq_macro::seq!(Q in 1..56 {
-            let [m0, m1, m2] = const { MINUS1[Q] };
-            let [n0, n1, n2] = const { MINUS2[Q] };
-            let (f1, f2) = const { FACTORS[Q] };
-            let s1 = _mm512_fmadd_pd(
-                dz,
-                get(&a, m2),
-                _mm512_fmadd_pd(dy, get(&a, m1), _mm512_mul_pd(dx, get(&a, m0))),
-            );
-            let s2 = _mm512_add_pd(_mm512_add_pd(get(&a, n0), get(&a, n1)), get(&a, n2));
-            let aq = _mm512_mul_pd(
-                _mm512_fmsub_pd(
-                    _mm512_set1_pd(f1),
-                    s1,
-                    _mm512_mul_pd(_mm512_set1_pd(f2), s2),
-                ),
-                inv_r2,
-            );
-            a[Q].write(aq);
-            let [w0, w1, w2] = far[Q];
-            ux = _mm512_fmadd_pd(aq, _mm512_set1_pd(w0), ux);
-            uy = _mm512_fmadd_pd(aq, _mm512_set1_pd(w1), uy);
-            uz = _mm512_fmadd_pd(aq, _mm512_set1_pd(w2), uz);
-            // the lower orders' coefficients are the first ones (graded order)
-            if const { end_of_an_order(Q + 1) } && Q + 1 == n {
-                break 'orders;
-            }
-        });
-    }
+    unrolled_far_field!(
+        _mm512_fmadd_pd, _mm512_fmsub_pd, _mm512_mul_pd, _mm512_add_pd, _mm512_set1_pd;
+        a, get, far, n, (dx, dy, dz), inv_r2, (ux, uy, uz)
+    );
     let mut u = [[0.0; LANES]; 3];
     // SAFETY: each row of `u` holds LANES = 8 f64, exactly one 512-bit store.
     unsafe {
@@ -1140,36 +1150,10 @@ unsafe fn expansion_avx2(
             _mm256_setzero_pd(),
         );
         const _: () = assert!(NC == 56, "the unrolled recurrence is written for P = 4");
-        'orders: {
-            seq_macro::seq!(Q in 1..56 {
-                let [m0, m1, m2] = const { MINUS1[Q] };
-                let [n0, n1, n2] = const { MINUS2[Q] };
-                let (f1, f2) = const { FACTORS[Q] };
-                let s1 = _mm256_fmadd_pd(
-                    dz,
-                    get(&a, m2),
-                    _mm256_fmadd_pd(dy, get(&a, m1), _mm256_mul_pd(dx, get(&a, m0))),
-                );
-                let s2 = _mm256_add_pd(_mm256_add_pd(get(&a, n0), get(&a, n1)), get(&a, n2));
-                let aq = _mm256_mul_pd(
-                    _mm256_fmsub_pd(
-                        _mm256_set1_pd(f1),
-                        s1,
-                        _mm256_mul_pd(_mm256_set1_pd(f2), s2),
-                    ),
-                    inv_r2,
-                );
-                a[Q].write(aq);
-                let [w0, w1, w2] = far[Q];
-                ux = _mm256_fmadd_pd(aq, _mm256_set1_pd(w0), ux);
-                uy = _mm256_fmadd_pd(aq, _mm256_set1_pd(w1), uy);
-                uz = _mm256_fmadd_pd(aq, _mm256_set1_pd(w2), uz);
-                // the lower orders' coefficients are the first ones (graded order)
-                if const { end_of_an_order(Q + 1) } && Q + 1 == n {
-                    break 'orders;
-                }
-            });
-        }
+        unrolled_far_field!(
+            _mm256_fmadd_pd, _mm256_fmsub_pd, _mm256_mul_pd, _mm256_add_pd, _mm256_set1_pd;
+            a, get, far, n, (dx, dy, dz), inv_r2, (ux, uy, uz)
+        );
         // SAFETY: each row of `u` holds LANES = 8 f64; lanes 4 h .. 4 h + 4 are
         // one 256-bit store.
         unsafe {
