@@ -147,6 +147,13 @@ pub(crate) struct WingFile {
     /// Root incidence [deg], leading edge up, about the root quarter chord.
     #[serde(default)]
     pub incidence: f64,
+    /// The incidence and the partitions' twist turn the collocation normals
+    /// instead of the sections (default false): the surface stays in the plane of
+    /// the untwisted chords, as AVL models `Ainc`, so that a root section placed
+    /// on a body's side edge stays on it ([`crate::lattice::Panel::camber_tilt`]).
+    /// Set by `uvlm import-avl`.
+    #[serde(default)]
+    pub incidence_in_normals: bool,
     #[serde(default = "default_airfoil")]
     pub root_airfoil: String,
     /// Lift-slope factor of the root section (AVL's CLAF): the section's lift slope is

@@ -75,7 +75,8 @@ pub(crate) fn sections(w: &WingFile) -> Vec<Section> {
             (dirs[k - 1] + dirs[k]).normalize()
         };
         let normal = Vec3::new(0.0, -s.z, s.y).normalize();
-        let (st, ct) = theta.to_radians().sin_cos();
+        let turned = if w.incidence_in_normals { 0.0 } else { theta };
+        let (st, ct) = turned.to_radians().sin_cos();
         let x = Vec3::new(1.0, 0.0, 0.0);
         let d = x * ct - normal * st;
         let up = x * st + normal * ct;

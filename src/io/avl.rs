@@ -8,9 +8,11 @@
 //!
 //! Geometry is matched on the section leading edges and chords: the converted wing has
 //! its section leading edges exactly at AVL's `Xle Yle Zle` and its chords equal to
-//! AVL's `Chord` (after `SCALE` and `TRANSLATE`). Our incidence rotates a section about
-//! its quarter chord, so with a non-zero `Ainc` the quarter-chord points (which define
-//! span, dihedral and sweep) are found from the rotated chord direction.
+//! AVL's `Chord` (after `SCALE` and `TRANSLATE`), their chords along x as AVL's: AVL's
+//! `Ainc` turns the normals, not the sections, and the converted wings say so
+//! (`incidence_in_normals`), so that a wing's root placed on a body's side edge stays
+//! on it and the wing's wake begins where the edge ends
+//! ([`crate::lattice::Lattice::te_sources`]).
 //!
 //! Every geometry keyword of AVL is read (docs/avl.md has the table): SURFACE,
 //! COMPONENT/INDEX (ignored), YDUPLICATE 0, SCALE (zero Y or Z factors flatten), TRANSLATE,
@@ -120,6 +122,7 @@ struct WingOut {
     apex: [f64; 3],
     root_chord: f64,
     incidence: f64,
+    incidence_in_normals: bool,
     root_airfoil: String,
     #[serde(skip_serializing_if = "is_one")]
     root_lift_slope_factor: f64,
@@ -888,15 +891,6 @@ fn outward_runs(s: &Surface) -> Vec<Surface> {
         .collect()
 }
 
-/// Unit chord direction (leading edge to trailing edge) of a section with incidence
-/// `inc` [rad] (leading edge up) whose spanwise axis is (0, cos G, sin G): the chord is
-/// x rotated about that axis, so the trailing edge moves along minus the section
-/// normal (0, -sin G, cos G) (the geometry's Eq. 3.1-3.4 convention).
-fn chord_direction(inc: f64, axis_angle: f64) -> Vec3 {
-    let normal = Vec3::new(0.0, -axis_angle.sin(), axis_angle.cos());
-    Vec3::x() * inc.cos() - normal * inc.sin()
-}
-
 fn surface_to_wing(
     s: &Surface,
     avl_dir: &Path,
@@ -935,42 +929,13 @@ fn surface_to_wing(
     let symmetric = s.y_duplicate.is_some();
     let name = &s.name;
 
-    // Quarter-chord points. The chord direction of a section depends on its spanwise
-    // axis: the bisector of its two partitions' span directions inside the wing, the
-    // plane y = 0 at the root of a symmetric wing, the partition's own at a free end
-    // (as the geometry builds sections). The dihedrals depend in turn on the
-    // quarter-chord points: a fixed point iteration (exact after one pass without
-    // incidence).
+    // Quarter-chord points: the chords run along x, as AVL's do (the incidence turns
+    // the normals, `incidence_in_normals`).
     let n = sections.len();
-    let mut dihedral = vec![0.0; n - 1];
-    let mut qc = vec![Vec3::zeros(); n];
-    for _ in 0..50 {
-        for (i, sec) in sections.iter().enumerate() {
-            let g = if i == 0 {
-                if symmetric {
-                    0.0
-                } else {
-                    dihedral[0]
-                }
-            } else if i == n - 1 {
-                dihedral[n - 2]
-            } else {
-                0.5 * (dihedral[i - 1] + dihedral[i])
-            };
-            qc[i] =
-                Vec3::from(sec.le) + chord_direction(sec.ainc.to_radians(), g) * (0.25 * sec.chord);
-        }
-        let mut change: f64 = 0.0;
-        for i in 0..n - 1 {
-            let d = qc[i + 1] - qc[i];
-            let g = d.z.atan2(d.y);
-            change = change.max((g - dihedral[i]).abs());
-            dihedral[i] = g;
-        }
-        if change < 1e-15 {
-            break;
-        }
-    }
+    let qc: Vec<Vec3> = sections
+        .iter()
+        .map(|sec| Vec3::from(sec.le) + Vec3::x() * (0.25 * sec.chord))
+        .collect();
 
     let total_span: f64 = (0..n - 1).map(|i| (qc[i + 1] - qc[i]).yz().norm()).sum();
     let chord_spacing = spacing_name(chordwise_law(
@@ -1023,7 +988,7 @@ fn surface_to_wing(
             span,
             taper: b.chord / a.chord,
             sweep: d.x.atan2(span).to_degrees(),
-            dihedral: dihedral[i].to_degrees(),
+            dihedral: d.z.atan2(d.y).to_degrees(),
             twist: b.ainc - a.ainc,
             tip_airfoil: airfoil_name(&b.airfoil, avl_dir, output_dir),
             tip_lift_slope_factor: (b.claf != a.claf).then_some(b.claf),
@@ -1047,8 +1012,7 @@ fn surface_to_wing(
     let chordwise_panels = (s.n_chord - flap_max).max(1);
 
     let root = &sections[0];
-    // Our apex is the root leading edge before the root incidence turns the section
-    // about its quarter chord.
+    // Our apex is the root leading edge (the chords along x).
     let apex = qc[0] - Vec3::x() * (0.25 * root.chord);
     Ok(WingOut {
         name: name.clone(),
@@ -1056,6 +1020,7 @@ fn surface_to_wing(
         apex: [apex.x, apex.y, apex.z],
         root_chord: root.chord,
         incidence: root.ainc,
+        incidence_in_normals: true,
         root_airfoil: airfoil_name(&root.airfoil, avl_dir, output_dir),
         root_lift_slope_factor: root.claf,
         chordwise_panels,

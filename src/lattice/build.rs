@@ -253,10 +253,24 @@ pub(super) fn lattice(ac: &Aircraft) -> Result<Lattice, String> {
                     0.25 + 0.5 * lerp(claf[k], claf[k + 1], eta)
                 })
                 .collect();
+            // the incidence in the normals: linear in the span fraction between the
+            // sections, as the twist of turned sections is
+            let incidence = if w.incidence_in_normals {
+                let root = w.incidence + w.partition[..k].iter().map(|q| q.twist).sum::<f64>();
+                [root, root + p.twist].map(f64::to_radians)
+            } else {
+                [0.0; 2]
+            };
             let tilts = (0..n)
                 .map(|m| {
                     let place = (colloc[m], colloc_chord[m]);
+                    let eta = lerp(etas[m], etas[m + 1], place.0);
+                    // leading edge up turns the normal aft: a negative tilt
+                    let turn = -lerp(incidence[0], incidence[1], eta);
                     camber_tilts(cam, &etas[m..m + 2], &chord_xs[m..m + 2], place)
+                        .into_iter()
+                        .map(|t| t + turn)
+                        .collect()
                 })
                 .collect();
             grids.push(PartitionGrid {

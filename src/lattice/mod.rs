@@ -306,11 +306,131 @@ impl Lattice {
             .collect()
     }
 
-    /// [`shared_vertices`] of the undeflected trailing edge: how the strips'
-    /// wakes join in every geometry.
-    pub fn te_vertices(&self) -> (Vec<[usize; 2]>, usize) {
-        shared_vertices(&self.te_corners())
+    /// How the strips' wakes begin and join in every geometry: the strips'
+    /// trailing-edge corners after [`Lattice::te_sources`] and their
+    /// [`shared_vertices`], of the undeflected trailing edge.
+    pub fn te_vertices(&self) -> TeVertices {
+        let sources = self.te_sources();
+        let (strips, count) = shared_vertices(&follow(&sources, &self.te_corners()));
+        TeVertices {
+            strips,
+            count,
+            sources,
+        }
     }
+
+    /// Per strip and trailing-edge corner `[a, b]`, the strip and side (0 a, 1 b)
+    /// whose trailing-edge corner its wake begins at: its own, but where the
+    /// corner lies on a side edge of another wing's strip ahead of that strip's
+    /// trailing edge (a wing's root on a body's side edge, a body's edge ending on
+    /// a fin's root chord), that strip's corner at the end of the edge, followed on
+    /// where that corner lies on a third wing's edge. The trailing leg then runs
+    /// along the edge it leaves on, as the vorticity does (and as AVL's legs,
+    /// parallel to x along the strips, do): left along the free stream from the
+    /// corner, it would run at the angle of attack from the edge's strips, within
+    /// a strip width of their points, where the lattice does not resolve it.
+    /// The leg along the edge is the bridge of the strip's trailing-edge ring to
+    /// its wake ([`crate::solver::influence::Rings::bridge`]). "On the edge" is
+    /// within 1e-9 of the edge's panel side (a corner placed there, as AVL's
+    /// sections place a wing's root on a body's edge), not near it.
+    pub fn te_sources(&self) -> Vec<[(usize, usize); 2]> {
+        let te = self.te_corners();
+        // (strip, side) of the edge that `p` lies on, with the edge's corners behind it
+        let on_edge = |p: &Vec3, wing: usize| -> Option<((usize, usize), Vec<Vec3>)> {
+            self.strips.iter().enumerate().find_map(|(t, strip)| {
+                if strip.wing == wing {
+                    return None;
+                }
+                let last = strip.panels.end - 1;
+                (0..2).find_map(|side| {
+                    let back_of = |i: usize| {
+                        let c = &self.panels[i].corners;
+                        if side == 0 {
+                            (c[0], c[3])
+                        } else {
+                            (c[1], c[2])
+                        }
+                    };
+                    strip.panels.clone().find_map(|i| {
+                        let (front, back) = back_of(i);
+                        let edge = back - front;
+                        let length = edge.norm();
+                        let u = (p - front).dot(&edge) / (length * length);
+                        let off = (p - front - edge * u).norm();
+                        let end = if i == last { 1.0 - 1e-9 } else { 1.0 };
+                        (off <= 1e-9 * length && (0.0..end).contains(&u))
+                            .then(|| ((t, side), (i..=last).map(|k| back_of(k).1).collect()))
+                    })
+                })
+            })
+        };
+        // the leg runs straight from the corner to the end: followed only where the
+        // edges it runs along are straight there (a flat body's edge), so that it
+        // lies on their side legs, whose load points it then does not disturb
+        let straight = |from: &Vec3, path: &[Vec3]| {
+            let to = path.last().copied().unwrap_or(*from);
+            let line = to - from;
+            let length = line.norm();
+            path.iter().all(|p| {
+                ((p - from) - line * ((p - from).dot(&line) / (length * length))).norm()
+                    <= 1e-9 * length
+            })
+        };
+        let corner = |(s, side): (usize, usize)| if side == 0 { te[s].0 } else { te[s].1 };
+        let source = |own: (usize, usize)| {
+            // a chain of edges ends within as many steps as there are wings
+            let mut at = own;
+            let mut path = Vec::new();
+            for _ in 0..self.wings.len() {
+                match on_edge(&corner(at), self.strips[at.0].wing) {
+                    Some((next, behind)) => {
+                        at = next;
+                        path.extend(behind);
+                    }
+                    None => break,
+                }
+            }
+            if straight(&corner(own), &path) {
+                at
+            } else {
+                own
+            }
+        };
+        (0..self.strips.len())
+            .map(|s| [source((s, 0)), source((s, 1))])
+            .collect()
+    }
+}
+
+/// How the strips' wakes begin ([`Lattice::te_vertices`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TeVertices {
+    /// Per strip, the indices of its wake's first vertices `[a, b]` among the
+    /// distinct ones ([`shared_vertices`]).
+    pub strips: Vec<[usize; 2]>,
+    /// The number of distinct vertices.
+    pub count: usize,
+    /// [`Lattice::te_sources`].
+    pub sources: Vec<[(usize, usize); 2]>,
+}
+
+impl TeVertices {
+    /// One point per distinct vertex from the strips' trailing-edge corner values
+    /// `(a, b)` (positions or velocities, in any geometry): [`vertex_values`] of
+    /// those the wakes begin at ([`follow`]).
+    pub fn values(&self, te: &[(Vec3, Vec3)]) -> Vec<Vec3> {
+        vertex_values(&self.strips, self.count, &follow(&self.sources, te))
+    }
+}
+
+/// The trailing-edge corner values `te` with each corner's replaced by that of
+/// its source ([`Lattice::te_sources`]).
+pub fn follow(sources: &[[(usize, usize); 2]], te: &[(Vec3, Vec3)]) -> Vec<(Vec3, Vec3)> {
+    let value = |(s, side): (usize, usize)| if side == 0 { te[s].0 } else { te[s].1 };
+    sources
+        .iter()
+        .map(|[a, b]| (value(*a), value(*b)))
+        .collect()
 }
 
 impl Lattice {

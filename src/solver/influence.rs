@@ -19,7 +19,7 @@
 
 use crate::error::{Error, Result};
 use crate::kernel::{self, Segments};
-use crate::lattice::Lattice;
+use crate::lattice::{Lattice, TeVertices};
 use crate::maths::bilinear;
 use crate::maths::Vec3;
 use crate::solver::sources::{eps_of, segment_distance, Surfaces};
@@ -63,12 +63,14 @@ pub struct Rings {
     pub encounter: Option<NearWakeEncounter>,
     /// Where each strip's wake begins before its near-wake offset: the shared
     /// trailing-edge vertices `[a, b]` ([`crate::lattice::Lattice::te_vertices`],
-    /// placed by [`crate::lattice::vertex_values`]). Bitwise the strip's own
+    /// placed by [`crate::lattice::TeVertices::values`]). Bitwise the strip's own
     /// corners but at the side edge of a deflected control surface, where the
     /// trailing-edge rings of both neighbours bridge half the deflection gap to
     /// them ([`Rings::bridge`]), so that the steady and the unsteady solutions,
     /// whose wakes join there, shed the same vortex system, symmetric for a
-    /// symmetric deflection.
+    /// symmetric deflection; and at a corner on another wing's side edge, whose
+    /// wake begins where that edge ends ([`crate::lattice::Lattice::te_sources`]):
+    /// the bridge is then the trailing leg along the edge.
     #[serde(default)]
     pub te_anchors: Vec<[Vec3; 2]>,
 }
@@ -206,7 +208,7 @@ impl Rings {
         corners: Vec<[Vec3; 4]>,
         te_offsets: &[[Vec3; 2]],
         stretch: Stretch,
-        te_vertices: &(Vec<[usize; 2]>, usize),
+        te_vertices: &TeVertices,
     ) -> Result<Rings> {
         let links = Arc::new(SideLinks::of(lattice));
         Rings::stretched_linked(lattice, corners, te_offsets, stretch, te_vertices, links)
@@ -220,7 +222,7 @@ impl Rings {
         corners: Vec<[Vec3; 4]>,
         te_offsets: &[[Vec3; 2]],
         stretch: Stretch,
-        te_vertices: &(Vec<[usize; 2]>, usize),
+        te_vertices: &TeVertices,
         links: Arc<SideLinks>,
     ) -> Result<Rings> {
         let n = lattice.panels.len();
@@ -303,14 +305,17 @@ impl Rings {
                 .colloc
                 .push(bilinear(s, strip.colloc_chord, strip.colloc_span));
         }
-        let (shared, n_vertices) = te_vertices;
         let te: Vec<(Vec3, Vec3)> = rings
             .te_panel
             .iter()
             .map(|&j| (corners[j][3], corners[j][2]))
             .collect();
-        let vertex = crate::lattice::vertex_values(shared, *n_vertices, &te);
-        rings.te_anchors = shared.iter().map(|v| v.map(|k| vertex[k])).collect();
+        let vertex = te_vertices.values(&te);
+        rings.te_anchors = te_vertices
+            .strips
+            .iter()
+            .map(|v| v.map(|k| vertex[k]))
+            .collect();
         rings.corners = ring_of;
         rings.panel_corners = corners;
         Ok(rings)
@@ -642,7 +647,13 @@ pub(crate) fn spanwise_width(c: &[Vec3; 4]) -> f64 {
 /// widths (across their chords): the plain law beyond r, within r the plain
 /// velocity times (d / r)^2 (d the distance from the point to the segment), which
 /// is zero on the leg, as for twins, and continuous in the geometry. The next leg
-/// of either strip lies a whole strip width from the point, outside the core.
+/// of either strip lies a whole strip width from the point, outside the core. The
+/// same holds for the spanwise segments of the other surface's rings that end on
+/// the edge, where they join its vorticity: a fin standing on a body's side edge
+/// with another chordwise layout puts the ends of its bound segments anywhere along
+/// it (on `d81.avl` 3.7e-5 m from a load point of the fuselage's edge, inducing 10
+/// 600 m/s there by the plain law). A trailing-edge ring's back segment is left
+/// out of the list: the wake's attached edge, not in it, cancels it.
 /// Listed per ring and side: the `(ring, edge, r)` legs within 2 r of the load
 /// point in the undeflected lattice (so that moved controls stay inside the list's
 /// reach), the twins excluded. A lattice whose surfaces meet only along common
@@ -692,7 +703,15 @@ fn junction_legs(
                 for (_, strip) in others {
                     for j in strip.panels.clone() {
                         let r = 0.5 * w[i].min(w[j]);
-                        for e in [1, 3] {
+                        // the side legs, and the spanwise segments ending on the
+                        // edge (a trailing-edge ring's back edge aside: the wake's
+                        // attached edge cancels it)
+                        let edges: &[usize] = if j + 1 == strip.panels.end {
+                            &[0, 1, 3]
+                        } else {
+                            &[0, 1, 2, 3]
+                        };
+                        for &e in edges {
                             let d = segment_distance(&p, &ring[j][e], &ring[j][(e + 1) % 4]);
                             if d < 2.0 * r && !twins[i][side].contains(&(j, e)) {
                                 out[side].push((j, e, r));

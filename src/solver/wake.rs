@@ -131,7 +131,8 @@ pub struct Rates {
 
 impl Wake {
     /// An empty wake for strips whose trailing-edge corners `(a, b)` are given
-    /// (aircraft axes, undeflected lattice): strips share a wake vertex where these
+    /// (aircraft axes, undeflected lattice, after [`crate::lattice::follow`]):
+    /// strips share a wake vertex where these
     /// corners are bitwise equal ([`crate::lattice::shared_vertices`]; a shared
     /// vertex lies where [`Wake::vertex_row`] puts it, and the strips'
     /// trailing-edge rings reach it, [`crate::solver::influence::Rings::te_anchors`]).

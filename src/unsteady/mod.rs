@@ -20,7 +20,7 @@ use crate::flight::{
 use crate::flight::{check_finite, validate_positive, Inputs, Loads};
 use crate::kernel::{Field, Segments};
 use crate::lattice::validate_inputs;
-use crate::lattice::Lattice;
+use crate::lattice::{Lattice, TeVertices};
 use crate::maths::Vec3;
 use crate::solver::gmres;
 use crate::solver::influence::{self, PointInfluence, Rings, Stretch};
@@ -318,7 +318,7 @@ struct LatticeParts {
     /// The lifting surfaces (encounter core, 3.3.6).
     surfaces: Surfaces,
     /// How the strips' wakes join ([`Lattice::te_vertices`]).
-    te_vertices: (Vec<[usize; 2]>, usize),
+    te_vertices: TeVertices,
     /// The side legs the loads leave out or core ([`influence::SideLinks`]).
     side_links: Arc<influence::SideLinks>,
 }
@@ -555,7 +555,8 @@ impl Simulation {
         for (name, x) in [("area", r.area), ("chord", r.chord), ("span", r.span)] {
             validate_positive(&format!("reference {name}"), x)?;
         }
-        let te = lattice.te_corners();
+        // the wake's vertices shared as the trailing-edge rings' anchors are
+        let te = crate::lattice::follow(&lattice.te_sources(), &lattice.te_corners());
         let probe = Rings::new(
             &lattice,
             lattice.panels.iter().map(|p| p.corners).collect(),
@@ -1296,7 +1297,8 @@ impl Simulation {
     /// relative to that vertex ([`Self::surface_air_velocity`] at the panel's
     /// trailing-edge corner, `corners` the current panel corners), per strip
     /// corner `[a, b]`. A vertex shared by neighbouring strips gets one offset
-    /// ([`Wake::vertex_row`]: the mean of theirs where they differ), so the sheet
+    /// ([`TeVertices::values`]: the mean of theirs where they differ, that of the
+    /// followed corner where a wake begins at another wing's), so the sheet
     /// stays closed.
     fn te_offsets_for(&self, corners: &[[Vec3; 4]], dt: f64, delta_dot: &[f64]) -> Vec<[Vec3; 2]> {
         let k = self.settings.te_factor * dt;
@@ -1315,7 +1317,7 @@ impl Simulation {
                 (v(&c[3], (1.0, 0.0)), v(&c[2], (1.0, 1.0)))
             })
             .collect();
-        let at_vertex = self.wake.vertex_row(&per_strip);
+        let at_vertex = self.parts().te_vertices.values(&per_strip);
         self.wake
             .strip_vertices()
             .iter()

@@ -2,7 +2,8 @@
 //!
 //! Reference: the section leading edges, chords and incidences of
 //! tests/data/plane.avl, worked out by hand from the file (SCALE, then TRANSLATE,
-//! ANGLE added to Ainc, YDUPLICATE mirroring about y = 0).
+//! ANGLE added to Ainc, YDUPLICATE mirroring about y = 0); the chords along x and the
+//! incidences in the normals, as AVL models them.
 
 use crate::support::{temp_dir, uvlm};
 use std::path::{Path, PathBuf};
@@ -49,24 +50,24 @@ fn plane_sections_match_point_by_point() {
     assert_eq!(lattice.reference.span, 2.0);
     assert_eq!(lattice.reference.point, Vec3::new(0.07, 0.0, 0.0));
 
-    // (wing index, leading edge, chord, incidence [deg]) per AVL section; mirrored
+    // (wing index, leading edge, chord) per AVL section; mirrored
     // sections of the duplicated surfaces are listed too.
-    let cases: Vec<(usize, [f64; 3], f64, f64)> = vec![
-        (0, [0.0, 0.0, 0.0], 0.30, 2.0),
-        (0, [0.05, 0.4, 0.02], 0.25, 1.5),
-        (0, [0.05, -0.4, 0.02], 0.25, 1.5),
-        (0, [0.15, 1.0, 0.08], 0.15, 0.0),
-        (0, [0.15, -1.0, 0.08], 0.15, 0.0),
+    let cases: Vec<(usize, [f64; 3], f64)> = vec![
+        (0, [0.0, 0.0, 0.0], 0.30),
+        (0, [0.05, 0.4, 0.02], 0.25),
+        (0, [0.05, -0.4, 0.02], 0.25),
+        (0, [0.15, 1.0, 0.08], 0.15),
+        (0, [0.15, -1.0, 0.08], 0.15),
         // Stab: SCALE 0.5, TRANSLATE (0.9, 0, 0.05), ANGLE -1
-        (1, [0.9, 0.0, 0.05], 0.16, -1.0),
-        (1, [0.95, 0.3, 0.05], 0.10, -1.0),
-        (1, [0.95, -0.3, 0.05], 0.10, -1.0),
+        (1, [0.9, 0.0, 0.05], 0.16),
+        (1, [0.95, 0.3, 0.05], 0.10),
+        (1, [0.95, -0.3, 0.05], 0.10),
         // Fin: TRANSLATE (0.95, 0, 0.05)
-        (2, [0.95, 0.0, 0.05], 0.20, 0.0),
-        (2, [1.05, 0.0, 0.30], 0.12, 0.0),
+        (2, [0.95, 0.0, 0.05], 0.20),
+        (2, [1.05, 0.0, 0.30], 0.12),
     ];
     assert_eq!(lattice.wings.len(), 3);
-    for (wing, le, chord, inc) in cases {
+    for (wing, le, chord) in cases {
         let le = Vec3::from(le);
         let (got_le, got_te) = stations(&lattice, wing)
             .into_iter()
@@ -82,17 +83,26 @@ fn plane_sections_match_point_by_point() {
             "wing {wing} at {le:?}: chord {}, AVL {chord}",
             c.norm()
         );
-        // Incidence turns the chord out of the x axis by |inc|, trailing edge down.
-        let angle = (c.x / c.norm()).clamp(-1.0, 1.0).acos().to_degrees();
+        // the chord along x, as AVL's: the incidence turns the normals
         assert!(
-            (angle - inc.abs()).abs() < 1e-6,
-            "wing {wing} at {le:?}: incidence {angle}, AVL {inc}"
+            c.y.abs() < 1e-12 && c.z.abs() < 1e-12,
+            "wing {wing} at {le:?}: chord {c:?} not along x"
         );
-        if inc != 0.0 {
-            assert!(
-                c.z * inc < 0.0,
-                "positive incidence puts the trailing edge down"
-            );
+    }
+    // the sections' incidences (root incidence plus the twists before), in the
+    // normals
+    let file: toml::Value = text.parse().unwrap();
+    let wings = file["wing"].as_array().unwrap();
+    let expected: [&[f64]; 3] = [&[2.0, 1.5, 0.0], &[-1.0, -1.0], &[0.0, 0.0]];
+    for (w, want) in wings.iter().zip(expected) {
+        assert_eq!(w["incidence_in_normals"].as_bool(), Some(true));
+        let mut inc = vec![w["incidence"].as_float().unwrap()];
+        for p in w["partition"].as_array().unwrap() {
+            inc.push(inc[inc.len() - 1] + p["twist"].as_float().unwrap());
+        }
+        assert_eq!(inc.len(), want.len());
+        for (a, b) in inc.iter().zip(want) {
+            assert!((a - b).abs() < 1e-12, "{inc:?} against {want:?}");
         }
     }
 

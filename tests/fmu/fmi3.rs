@@ -349,21 +349,23 @@ fn outputs_equal_the_fmi2_fmu_bit_for_bit() {
 }
 
 /// The initialization's resolution check logs through FMI 3.0's callback as it does
-/// through FMI 2.0's (tests/fmu/resolution.rs): `tests/data/junction_crossing.toml`,
-/// whose fuselage's edge trailing leg passes a fin root's collocation point closer
-/// than the strips resolve, warns once, with status fmi3Warning (1, as fmi2Warning) and category
+/// through FMI 2.0's (tests/fmu/resolution.rs): `tests/data/tail_crossing.toml` at 4
+/// deg with `k_encounter` 0, whose wing's wake passes a collocation point of the fin
+/// closer than the strips resolve, warns once, with status fmi3Warning (1, as fmi2Warning) and category
 /// logStatusWarning, and still initializes; the default aircraft warns not at all.
 #[test]
 fn an_unresolved_crossing_is_logged_as_a_warning_through_fmi3() {
     static CROSSING: std::sync::OnceLock<Api> = std::sync::OnceLock::new();
     let file =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/junction_crossing.toml");
-    let crossing = CROSSING.get_or_init(|| Api::of(&file, "junction_crossing"));
-    let warnings = |a: &'static Api| {
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tail_crossing.toml");
+    let crossing = CROSSING.get_or_init(|| Api::of(&file, "tail_crossing"));
+    // 50 m/s at 4 deg, and the given parameters
+    let warnings = |a: &'static Api, names: &[&str], values: &[f64]| {
         let s =
             Instance3::try_new_of(a, &a.model.guid, false).expect("fmi3InstantiateCoSimulation");
-        let (sa, ca) = 2f64.to_radians().sin_cos();
+        let (sa, ca) = 4f64.to_radians().sin_cos();
         assert_eq!(s.set(&["u", "w"], &[50.0 * ca, 50.0 * sa]), FMI2_OK);
+        assert_eq!(s.set(names, values), FMI2_OK);
         let init = unsafe { (a.enter_init)(s.c, FMI3_FALSE, 0.0, 0.0, FMI3_FALSE, 0.0) };
         assert_eq!(init, FMI2_OK);
         assert_eq!(unsafe { (a.exit_init)(s.c) }, FMI2_OK);
@@ -378,7 +380,7 @@ fn an_unresolved_crossing_is_logged_as_a_warning_through_fmi3() {
             })
             .collect::<Vec<_>>()
     };
-    let found = warnings(crossing);
+    let found = warnings(crossing, &["k_encounter"], &[0.0]);
     assert!(!found.is_empty(), "no warning about the crossing");
     for (status, category, text) in &found {
         assert_eq!(*status, FMI2_WARNING, "{text}");
@@ -387,8 +389,11 @@ fn an_unresolved_crossing_is_logged_as_a_warning_through_fmi3() {
     assert!(
         found
             .iter()
-            .any(|(_, _, m)| m.contains("\"Fuselage\"") && m.contains("\"Fin\"")),
+            .any(|(_, _, m)| m.contains("\"wing\"") && m.contains("\"fin\"")),
         "{found:?}"
     );
-    assert!(warnings(api()).is_empty(), "the default aircraft warned");
+    assert!(
+        warnings(api(), &[], &[]).is_empty(),
+        "the default aircraft warned"
+    );
 }

@@ -1,20 +1,29 @@
 //! The initialization's check that the lattice resolves the initial flight state
 //! (`uvlm::analysis::derivatives::unresolved`): an aircraft with a wake leg passing
 //! a collocation point closer than the strips resolve logs it as a warning, once per
-//! instance; the default aircraft logs none.
+//! instance; the default aircraft logs none. The crossing: `tests/data/tail_crossing.toml`
+//! at 4 deg angle of attack with `k_encounter` 0, where the wing's wake passes a
+//! collocation point of the fin 0.6 mm away by the plain law (the default encounter
+//! core resolves it).
 
 use super::support::{self, Fmu, Slave};
 use std::path::Path;
 use std::sync::OnceLock;
 use uvlm::fmi::types::*;
 
-/// The aircraft of `tests/data/junction_crossing.toml`.
+/// The aircraft of `tests/data/tail_crossing.toml`.
 fn crossing() -> &'static Fmu {
     static FMU: OnceLock<Fmu> = OnceLock::new();
     FMU.get_or_init(|| {
-        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/junction_crossing.toml");
-        support::load(&file, "junction_crossing")
+        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tail_crossing.toml");
+        support::load(&file, "tail_crossing")
     })
+}
+
+/// The crossing's start: 50 m/s at 4 deg angle of attack, no encounter core.
+fn crossing_start() -> [(&'static str, f64); 3] {
+    let (sa, ca) = 4f64.to_radians().sin_cos();
+    [("u", 50.0 * ca), ("w", 50.0 * sa), ("k_encounter", 0.0)]
 }
 
 /// The warnings about an unresolved lattice among `log`: a wake by the plain law
@@ -32,10 +41,7 @@ fn unresolved(log: &[support::Message]) -> Vec<&support::Message> {
 #[test]
 fn unresolved_crossing_is_logged_as_a_warning_once() {
     let s = Slave::logging(crossing());
-    // 50 m/s at 2 deg angle of attack, where the fuselage's edge trailing leg
-    // passes a fin root's collocation point 3.7 cm away by the plain law.
-    let (sa, ca) = 2f64.to_radians().sin_cos();
-    s.initialise(&[("u", 50.0 * ca), ("w", 50.0 * sa)]);
+    s.initialise(&crossing_start());
     let log = s.take_log();
     let found = unresolved(&log);
     assert!(!found.is_empty(), "no warning about the crossing: {log:?}");
@@ -46,12 +52,12 @@ fn unresolved_crossing_is_logged_as_a_warning_once() {
     assert!(
         found
             .iter()
-            .any(|m| m.text.contains("\"Fuselage\"") && m.text.contains("\"Fin\"")),
+            .any(|m| m.text.contains("\"wing\"") && m.text.contains("\"fin\"")),
         "{found:?}"
     );
     // Once per instance: a reset and a second initialization do not repeat it.
     assert_eq!(s.reset(), FMI2_OK);
-    s.initialise(&[("u", 50.0 * ca), ("w", 50.0 * sa)]);
+    s.initialise(&crossing_start());
     let log = s.take_log();
     assert!(unresolved(&log).is_empty(), "{log:?}");
     // The loads are still published: the initialization did not fail.

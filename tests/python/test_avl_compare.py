@@ -79,6 +79,12 @@ NOT_ASSERTED = {
                                    "refined, the two codes' limits agree within 0.5 % "
                                    "(tools/avl_chordwise_convergence.py)",
     ("longwing", "Cl_delta_aileron"): "as CL_delta_flap",
+    ("supra0", "Cl_delta_aileron", 5.0): "+5.0 %: AVL's discretisation error at the file's "
+                                         "chordwise panels (AVL 9.9 % from its own limit, "
+                                         "uvlm 5.4 %); refined, the limits agree within "
+                                         "0.1 % (tools/avl_chordwise_convergence.py)",
+    ("supergee", "Cl_delta_aileron", 5.0): "+5.1 %: as supra0's (AVL 5.5 % from its own "
+                                           "limit, uvlm 2.8 %; the limits within 2.2 %)",
 }
 
 DEG = math.pi / 180.0
@@ -294,18 +300,18 @@ def test_strips_as_avl(avl_file, tmp_path):
 # alpha; a lift slope beyond twice 2 pi on the planform).
 UNRESOLVED_MESSAGES = ["does not resolve this crossing", "not smooth in the angle of attack",
                        "beyond what the lattice's planform can carry"]
-# Files whose loads are known unusable against AVL (d81: CL off by more than 100 % at
-# both angles; d81t, the same aircraft in a wind tunnel).
-UNUSABLE = ["d81", "d81t"]
+# Files whose loads are known unusable against AVL: none since wakes follow the edges
+# they leave on (d81's CL was off by more than its size; d81t, the same aircraft in a
+# wind tunnel, is off for its walls, NOALBE not modelled, which the import warns of).
+UNUSABLE = []
 
 
 @pytest.mark.parametrize("avl_file", sorted(RUNS.glob("*.avl")) if RUNS.is_dir() else [],
                          ids=lambda p: p.stem)
 def test_unresolved_wakes_are_reported(avl_file, tmp_path):
     """`uvlm steady` warns where the lattice does not resolve a crossing: on the
-    files whose loads are off AVL's by far (d81, d81t) at both angles, and on no
-    aircraft of the suite (which agree with AVL). Other sample files are not
-    asserted either way."""
+    files known unusable (`UNUSABLE`) at both angles, and on no aircraft of the suite
+    (which agree with AVL). Other sample files are not asserted either way."""
     require_inputs()
     toml = import_avl(avl_file, tmp_path)
     if "# No lifting surface" in toml.read_text():
@@ -319,9 +325,6 @@ def test_unresolved_wakes_are_reported(avl_file, tmp_path):
         assert r.returncode == 0, r.stderr
         warned = any(m in r.stderr for m in UNRESOLVED_MESSAGES)
         assert warned == (name in UNUSABLE), f"{avl_file.name} at {alpha} deg: {r.stderr}"
-        if name == "d81":
-            cl, ref = json.loads(r.stdout)["CL"], avl_results(avl_file, alpha)["CL"]
-            assert abs(cl - ref) > abs(ref), (cl, ref)
 
 
 def test_every_sample_file_imports(tmp_path):
