@@ -154,6 +154,15 @@ pub(crate) struct WingFile {
     /// Set by `uvlm import-avl`.
     #[serde(default)]
     pub incidence_in_normals: bool,
+    /// The wing sees the free stream along x at the airspeed whatever the flight
+    /// angles and rates (default false): a wind tunnel's walls or a ground board
+    /// fixed to the model, as AVL's NOALBE.
+    #[serde(default)]
+    pub free_stream_fixed: bool,
+    /// The wing's forces count in the totals (default true; false for a tunnel's
+    /// walls, as AVL's NOLOAD). Its induction counts either way.
+    #[serde(default = "yes")]
+    pub in_totals: bool,
     #[serde(default = "default_airfoil")]
     pub root_airfoil: String,
     /// Lift-slope factor of the root section (AVL's CLAF): the section's lift slope is
@@ -215,6 +224,10 @@ fn one_or_many<'de, D: serde::Deserializer<'de>>(
         toml::Value::Array(items) => items.into_iter().map(one).collect(),
         table => Ok(vec![one(table)?]),
     }
+}
+
+fn yes() -> bool {
+    true
 }
 
 fn one() -> f64 {

@@ -20,7 +20,8 @@
 //! angle added to the incidence), CLAF (the lift-slope factor), CONTROL (gain, Xhinge of
 //! a flap, an all-moving surface or a leading-edge device, hinge vector, SgnDup; controls
 //! on one hinge share it), iYsym = 1 (every surface mirrored). Read with a warning: BODY
-//! (not modelled), iZsym (free air), NOWAKE, NOALBE, NOLOAD, CDp, CDCL, DESIGN. Refused,
+//! (not modelled), iZsym (free air), NOWAKE, CDp, CDCL, DESIGN. NOALBE and NOLOAD (a
+//! wind tunnel's walls) become `free_stream_fixed` and `in_totals = false`. Refused,
 //! naming the line: inline AIRFOIL coordinates, other NACA series, YDUPLICATE about
 //! another plane, iYsym = -1. Nested trailing-edge (or leading-edge) controls on
 //! one interval share the first one's hinge, with a warning.
@@ -123,6 +124,10 @@ struct WingOut {
     root_chord: f64,
     incidence: f64,
     incidence_in_normals: bool,
+    #[serde(skip_serializing_if = "is_false")]
+    free_stream_fixed: bool,
+    #[serde(skip_serializing_if = "is_true")]
+    in_totals: bool,
     root_airfoil: String,
     #[serde(skip_serializing_if = "is_one")]
     root_lift_slope_factor: f64,
@@ -151,6 +156,14 @@ struct PartitionOut {
 
 fn is_one(v: &f64) -> bool {
     *v == 1.0
+}
+
+fn is_false(v: &bool) -> bool {
+    !*v
+}
+
+fn is_true(v: &bool) -> bool {
+    *v
 }
 
 #[derive(Serialize)]
@@ -194,6 +207,10 @@ struct Surface {
     /// The spanwise panels of each section interval in file order
     /// ([`spanwise_intervals`]).
     intervals: Vec<Interval>,
+    /// NOALBE: not turned by the flight angles and rates (a tunnel wall).
+    free_stream_fixed: bool,
+    /// NOLOAD: its forces left out of the totals.
+    no_load: bool,
 }
 
 /// The spanwise panels of one section interval: their number, AVL's spacing
@@ -507,11 +524,8 @@ impl<'a> Parser<'a> {
                         s.name
                     ));
                 }
-                "NOAL" | "NOLO" => {
-                    self.warnings.push(format!(
-                        "line {n}: {line} dropped (this surface is a normal lifting surface here)"
-                    ));
-                }
+                "NOAL" => s.free_stream_fixed = true,
+                "NOLO" => s.no_load = true,
                 _ => return Err(self.err(n, format!("unexpected \"{line}\" in SURFACE"))),
             }
         }
@@ -1021,6 +1035,8 @@ fn surface_to_wing(
         root_chord: root.chord,
         incidence: root.ainc,
         incidence_in_normals: true,
+        free_stream_fixed: s.free_stream_fixed,
+        in_totals: !s.no_load,
         root_airfoil: airfoil_name(&root.airfoil, avl_dir, output_dir),
         root_lift_slope_factor: root.claf,
         chordwise_panels,

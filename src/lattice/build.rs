@@ -315,6 +315,8 @@ pub(super) fn lattice(ac: &Aircraft) -> Result<Lattice, String> {
         wings.push(Wing {
             name: w.name.clone(),
             strips: first_strip..strips.len(),
+            free_stream_fixed: w.free_stream_fixed,
+            in_totals: w.in_totals,
         });
     }
     let reference = match &ac.file.reference {

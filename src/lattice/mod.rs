@@ -128,6 +128,24 @@ pub struct Wing {
     pub name: String,
     /// Contiguous strip indices in spanwise order.
     pub strips: Range<usize>,
+    /// Sees the free stream along x at the airspeed, whatever the flight angles
+    /// and rates (a wind tunnel's walls, AVL's NOALBE).
+    #[serde(default)]
+    pub free_stream_fixed: bool,
+    /// Its forces count in the totals (false: a tunnel's walls, AVL's NOLOAD).
+    #[serde(default = "counted")]
+    pub in_totals: bool,
+}
+
+fn counted() -> bool {
+    true
+}
+
+impl Lattice {
+    /// The wing of panel `i`.
+    pub fn wing_of(&self, i: usize) -> &Wing {
+        &self.wings[self.strips[self.panels[i].strip].wing]
+    }
 }
 
 /// The whole lattice of an aircraft.

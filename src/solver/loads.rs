@@ -9,7 +9,9 @@
 //! rho A dSigma/dt n with Sigma = (Gamma_ij + Gamma_{i-1,j})/2. Moments about the
 //! reference point (Eq. 3.20). The trailing-edge ring's back segment belongs to the
 //! (force-free) wake. The hinge moment of a control is the moment of its panels'
-//! pressure loads (bound segment and unsteady term) about its hinge line.
+//! pressure loads (bound segment and unsteady term) about its hinge line. A wing
+//! that is not `in_totals` (a tunnel's walls) has its panel loads but adds nothing
+//! to the totals.
 
 use crate::flight::{g_to_b, FlightCondition};
 use crate::flight::{Air, HingeMoment, Loads};
@@ -87,10 +89,13 @@ pub fn compute(
         };
         let centre = bilinear(&rings.panel_corners[i], 0.5, 0.5);
         let r = |p: &Vec3| rings.stretch.physical(p) - reference.point;
-        m_total += r(&segs[0].0).cross(&f_bound)
-            + r(&segs[1].0).cross(&f_b)
-            + r(&segs[2].0).cross(&f_a)
-            + r(&centre).cross(&f_un);
+        let counted = lattice.wing_of(i).in_totals;
+        if counted {
+            m_total += r(&segs[0].0).cross(&f_bound)
+                + r(&segs[1].0).cross(&f_b)
+                + r(&segs[2].0).cross(&f_a)
+                + r(&centre).cross(&f_un);
+        }
         let panel = &lattice.panels[i];
         if let Some(h) = &panel.hinge {
             // The pressure load of the panel (bound segment and unsteady term, as
@@ -116,7 +121,9 @@ pub fn compute(
             }
         }
         let f = f_bound + f_b + f_a + f_un;
-        f_total += f;
+        if counted {
+            f_total += f;
+        }
         force.push(f);
         delta_cp.push((f_bound + f_un).dot(&rings.normal[i]) / (q * rings.area[i]));
     }

@@ -252,7 +252,17 @@ pub fn solve_with(
         .collect();
     let stretch = Stretch::of(lattice, air.beta());
     let rings = Rings::stretched(lattice, corners, &[], stretch, &lattice.te_vertices())?;
-    let kinematic = |p: &Vec3| crate::flight::air_velocity(inputs, &r_ref, &stretch.physical(p));
+    let moving = |p: &Vec3| crate::flight::air_velocity(inputs, &r_ref, &stretch.physical(p));
+    // the air relative to a point of panel i: the free stream along x on a wing fixed
+    // to it (a tunnel's walls), else the flight's with its rates
+    let fixed = Vec3::new(flight.airspeed, 0.0, 0.0);
+    let kinematic = |i: usize, p: &Vec3| {
+        if lattice.wing_of(i).free_stream_fixed {
+            fixed
+        } else {
+            moving(p)
+        }
+    };
     let surfaces = Surfaces::of(lattice);
     let encounter = (surfaces.any_apart() && k_encounter > 0.0).then_some((&surfaces, k_encounter));
     let d = free_stream_direction(&flight);
@@ -274,7 +284,8 @@ pub fn solve_with(
         .colloc
         .iter()
         .zip(&rings.normal)
-        .map(|(p, n)| -kinematic(p).dot(n))
+        .enumerate()
+        .map(|(i, (p, n))| -kinematic(i, p).dot(n))
         .collect();
     let gamma = influence::solve(&lu, &rhs)?;
 
@@ -329,7 +340,8 @@ pub fn solve_with(
     let velocity: Vec<Vec3> = points
         .iter()
         .zip(wing.iter().zip(&wake))
-        .map(|(p, (vw, vk))| kinematic(p) + vw + vk)
+        .enumerate()
+        .map(|(k, (p, (vw, vk)))| kinematic(k / 3, p) + vw + vk)
         .collect();
     let panel = loads::compute(&rings, &gamma, &velocity, None, &air, lattice, &flight);
 

@@ -1682,7 +1682,14 @@ impl Simulation {
         delta_dot: Option<&[f64]>,
     ) -> Vec3 {
         let p = &self.rings().stretch.physical(p);
-        let mut v = crate::flight::air_velocity(&self.inputs, &self.lattice.reference.point, p);
+        let r_ref = &self.lattice.reference.point;
+        if self.lattice.wing_of(i).free_stream_fixed {
+            // a wing fixed to the free stream (a tunnel's walls): along x at the
+            // airspeed, whatever the angles, rates and gusts
+            let airspeed = crate::flight::air_velocity(&self.inputs, r_ref, r_ref).norm();
+            return Vec3::new(airspeed, 0.0, 0.0);
+        }
+        let mut v = crate::flight::air_velocity(&self.inputs, r_ref, p);
         if self.gust_field.is_some() {
             v += self
                 .placement

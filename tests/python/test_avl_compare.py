@@ -301,8 +301,8 @@ def test_strips_as_avl(avl_file, tmp_path):
 UNRESOLVED_MESSAGES = ["does not resolve this crossing", "not smooth in the angle of attack",
                        "beyond what the lattice's planform can carry"]
 # Files whose loads are known unusable against AVL: none since wakes follow the edges
-# they leave on (d81's CL was off by more than its size; d81t, the same aircraft in a
-# wind tunnel, is off for its walls, NOALBE not modelled, which the import warns of).
+# they leave on (d81's CL was off by more than its size) and the import reads a
+# tunnel's NOALBE and NOLOAD walls (d81t, the same aircraft in a wind tunnel).
 UNUSABLE = []
 
 

@@ -369,3 +369,49 @@ fn body_rates_give_damping_of_the_right_sign_and_size() {
     assert!(cl_r > 0.0);
     assert!(q.cl > s0.cl && q.cm < s0.cm);
 }
+
+/// A tunnel's walls (AVL's NOALBE and NOLOAD): a wing that is not `in_totals` adds
+/// nothing to the totals, and one with `free_stream_fixed` sees the free stream
+/// along x at any angle of attack. References: superposition (a second, uncounted
+/// copy of the wing 10 000 spans away leaves CL as the wing alone gives it within
+/// its induction there, ~1e-8), and a flat plate along the free stream (no normal
+/// flow, no circulation, no force).
+#[test]
+fn tunnel_walls_are_uncounted_and_fixed_to_the_free_stream() {
+    let body = |extra: &str| {
+        format!(
+            "name = \"walls\"\n[reference]\narea = 8.0\nchord = 1.0\nspan = 8.0\npoint = [0.25, 0.0, 0.0]\n\
+             [[wing]]\nname = \"wing\"\nsymmetric = true\nroot_chord = 1.0\nchordwise_panels = 4\n\
+             [[wing.partition]]\nspan = 4.0\nspanwise_panels = 8\n{extra}"
+        )
+    };
+    let copy = "[[wing]]\nname = \"wall\"\nsymmetric = true\napex = [0.0, 0.0, 80000.0]\n\
+                root_chord = 1.0\nchordwise_panels = 4\nin_totals = false\n\
+                [[wing.partition]]\nspan = 4.0\nspanwise_panels = 8\n";
+    let alone = crate::common::lattice(&body(""));
+    let with_copy = crate::common::lattice(&body(copy));
+    let alpha = 5f64.to_radians();
+    let a = solve(&alone, &level_flight(30.0, alpha, 0), RHO).unwrap();
+    let b = solve(&with_copy, &level_flight(30.0, alpha, 0), RHO).unwrap();
+    assert!(
+        (a.loads.cl - b.loads.cl).abs() < 1e-6 * a.loads.cl,
+        "CL {} with an uncounted copy against {} alone",
+        b.loads.cl,
+        a.loads.cl
+    );
+    // the copy itself carries its loads (the wing's, at this distance)
+    let n = alone.panels.len();
+    assert!((b.delta_cp[n] - a.delta_cp[0]).abs() < 1e-6 * a.delta_cp[0].abs());
+    // fixed to the free stream: no load on a flat plate at any angle of attack
+    let fixed = crate::common::lattice(&body("").replace(
+        "chordwise_panels = 4\n",
+        "chordwise_panels = 4\nfree_stream_fixed = true\n",
+    ));
+    let f = solve(&fixed, &level_flight(30.0, alpha, 0), RHO).unwrap();
+    assert!(
+        f.loads.cl.abs() < 1e-12,
+        "CL {} fixed to the free stream",
+        f.loads.cl
+    );
+    assert!(f.gamma.iter().all(|g| g.abs() < 1e-12));
+}
