@@ -695,6 +695,12 @@ fn junction_legs(
             let mut out = [Vec::new(), Vec::new()];
             for (side, (u, v)) in [(1, 2), (3, 0)].into_iter().enumerate() {
                 let p = (ring[i][u] + ring[i][v]) * 0.5;
+                // on the line of this side (within 1e-9 of its length)
+                let (a, t) = (ring[i][u], ring[i][v] - ring[i][u]);
+                let on_line = |q: &Vec3| {
+                    let r = q - a;
+                    (r - t * (r.dot(&t) / t.norm_squared())).norm() <= 1e-9 * t.norm()
+                };
                 let others = lattice
                     .strips
                     .iter()
@@ -703,16 +709,17 @@ fn junction_legs(
                 for (_, strip) in others {
                     for j in strip.panels.clone() {
                         let r = 0.5 * w[i].min(w[j]);
-                        // the side legs, and the spanwise segments ending on the
-                        // edge (a trailing-edge ring's back edge aside: the wake's
-                        // attached edge cancels it)
-                        let edges: &[usize] = if j + 1 == strip.panels.end {
-                            &[0, 1, 3]
-                        } else {
-                            &[0, 1, 2, 3]
-                        };
-                        for &e in edges {
-                            let d = segment_distance(&p, &ring[j][e], &ring[j][(e + 1) % 4]);
+                        // the side legs, and the spanwise segments that end on
+                        // the side's line (a trailing-edge ring's back edge aside:
+                        // the wake's attached edge cancels it)
+                        let te = j + 1 == strip.panels.end;
+                        for e in 0..4 {
+                            let (q0, q1) = (&ring[j][e], &ring[j][(e + 1) % 4]);
+                            let spanwise = e % 2 == 0;
+                            if spanwise && ((te && e == 2) || !(on_line(q0) || on_line(q1))) {
+                                continue;
+                            }
+                            let d = segment_distance(&p, q0, q1);
                             if d < 2.0 * r && !twins[i][side].contains(&(j, e)) {
                                 out[side].push((j, e, r));
                             }

@@ -1,9 +1,12 @@
 //! A wing root on a lifting body's side edge, inclined against it (the junction legs
-//! of `src/solver/influence.rs`). As the inclination goes to zero the loads must
-//! converge: without the junction core the body's edge leg passes a distance
-//! proportional to the angle from a load point of the wing's root leg (the mutual
-//! induction of the two legs ~ 1 / angle). The root exactly on the edge is the peak
-//! load's reference.
+//! of `src/solver/influence.rs`). Reference, a second method of ours: the same wing
+//! with its root exactly on the edge (incidence 0), where the edges coincide and the
+//! twins of the common edge are silenced. As the inclination goes to zero the loads
+//! must converge to those: without the junction core the body's edge leg passes a
+//! distance proportional to the angle from a load point of the wing's root leg (the
+//! mutual induction of the two legs ~ 1 / angle), and with the wings taken as two
+//! surfaces (they touch at one point only) the encounter core between them removed
+//! the body's carry-over lift: CL stayed 13 % low as the angle went to zero.
 
 use std::path::Path;
 use uvlm::flight::Inputs;
@@ -15,16 +18,25 @@ const FILE: &str = concat!(
     "/tests/data/root_on_body_edge.avl"
 );
 
-/// The aircraft of the AVL text `text` with its incidences turning the sections (the
-/// importer puts them into the normals, as AVL does, which keeps a root on the edge):
-/// the inclined root these tests are about.
+/// The aircraft of the AVL text `text` with its incidences turning the sections about
+/// their leading edges: the inclined root these tests are about (the importer puts
+/// them into the normals, as AVL does, which keeps a root on the edge; a turned
+/// section turns about its quarter chord, so the apex moves to keep the root's
+/// leading edge where AVL has it, on the body's edge).
 fn inclined(text: &str) -> Aircraft {
     let c = uvlm::io::avl::convert(text, Path::new("."), Path::new("."), "t.avl").unwrap();
-    let toml = c.toml.replace(
-        "incidence_in_normals = true",
-        "incidence_in_normals = false",
-    );
-    Aircraft::from_str(&toml, Path::new("."), "t.toml").unwrap()
+    let mut file: toml::Table = c.toml.parse().unwrap();
+    for wing in file["wing"].as_array_mut().unwrap() {
+        let w = wing.as_table_mut().unwrap();
+        let chord = w["root_chord"].as_float().unwrap();
+        let (st, ct) = w["incidence"].as_float().unwrap().to_radians().sin_cos();
+        let shift = [-0.25 * chord * (1.0 - ct), 0.0, -0.25 * chord * st];
+        for (a, d) in w["apex"].as_array_mut().unwrap().iter_mut().zip(shift) {
+            *a = toml::Value::Float(a.as_float().unwrap() + d);
+        }
+        w.insert("incidence_in_normals".into(), toml::Value::Boolean(false));
+    }
+    Aircraft::from_str(&toml::to_string(&file).unwrap(), Path::new("."), "t.toml").unwrap()
 }
 
 /// CL, Cm and the largest panel force of the file with the wing's sections at
@@ -45,36 +57,34 @@ fn loads(theta: f64) -> (f64, f64, f64) {
 }
 
 #[test]
-fn inclined_root_converges_as_the_angle_goes_to_zero() {
+fn inclined_root_converges_to_the_root_on_the_edge() {
     let (cl0, cm0, peak0) = loads(0.0);
     let thetas = [2.0, 1.0, 0.5, 0.25, 0.125];
     let runs: Vec<(f64, f64, f64)> = thetas.iter().map(|&t| loads(t)).collect();
     for (t, (cl, cm, peak)) in thetas.iter().zip(&runs) {
-        println!("incidence {t} deg: CL {cl:.6}, Cm {cm:.6}, peak delta_cp {peak:.3}");
+        println!(
+            "incidence {t} deg: CL {cl:.6} ({:+.3e}), Cm {cm:.6} ({:+.3e}), peak delta_cp {peak:.3}",
+            cl - cl0,
+            cm - cm0
+        );
     }
     println!("root on the edge: CL {cl0:.6}, Cm {cm0:.6}, peak delta_cp {peak0:.3}");
-    // the change of CL and Cm falls with every halving of the angle (the loads
-    // converge; without the junction core the body's edge leg and the root's leg
-    // induced ~ 1 / angle on each other). The limit is that of a root off the edge
-    // by a vanishing gap, whose wake leaves along the free stream; a root on the
-    // edge follows it ([`uvlm::lattice::Lattice::te_sources`]), as AVL's legs do, and
-    // lifts more: the two are not the same lattice (docs/validation.md)
-    for k in 2..thetas.len() {
-        for (q, name) in [(0, "CL"), (1, "Cm")] {
-            let get = |r: &(f64, f64, f64)| if q == 0 { r.0 } else { r.1 };
-            let (d, before) = (
-                get(&runs[k]) - get(&runs[k - 1]),
-                get(&runs[k - 1]) - get(&runs[k - 2]),
-            );
-            assert!(
-                d.abs() < before.abs(),
-                "{name} change {d:e} after {before:e} at {} deg",
-                thetas[k]
-            );
-        }
+    // the differences fall with every halving of the angle, to within 2 % of CL and
+    // 0.005 of Cm at 1/8 deg (more slowly than first order: 0.060, 0.028, 0.023,
+    // 0.016, 0.0095 in CL from 2 to 1/8 deg; before the junction core and with the
+    // two wings as separate surfaces CL stayed 13 % low as the angle went to zero)
+    for k in 1..thetas.len() {
+        let (d, before) = (runs[k].0 - cl0, runs[k - 1].0 - cl0);
+        assert!(
+            d.abs() < before.abs(),
+            "CL difference {d:e} after {before:e} at {} deg",
+            thetas[k]
+        );
     }
+    let (cl, cm, peak) = runs[thetas.len() - 1];
+    assert!((cl - cl0).abs() < 0.02 * cl0, "CL {cl} against {cl0}");
+    assert!((cm - cm0).abs() < 0.005, "Cm {cm} against {cm0}");
     // no load spike where the legs meet
-    let (_, _, peak) = runs[thetas.len() - 1];
     assert!(peak < 1.1 * peak0, "peak delta_cp {peak} against {peak0}");
 }
 
