@@ -29,7 +29,8 @@ $(TOOLS)/.installed: tools/build-requirements.txt
 ## and passed to cargo as LIBCLANG_PATH and BINDGEN_EXTRA_CLANG_ARGS, only while
 ## Cargo.lock has clang-sys: nothing is installed for nothing.
 LIBCLANG_WHEEL := libclang==18.1.1
-SITE            = $(abspath $(wildcard $(TOOLS)/lib/python3*/site-packages))
+# found by the shell when used: make's own directory cache may predate the venv
+SITE            = $(shell cd $(TOOLS)/lib/python3*/site-packages 2>/dev/null && pwd)
 LIBCLANG_PATH   = $(SITE)/clang/native
 NEEDS_LIBCLANG := $(shell grep -qs '^name = "clang-sys"' Cargo.lock && echo libclang)
 CARGO_ENV       = $(if $(NEEDS_LIBCLANG),LIBCLANG_PATH="$(LIBCLANG_PATH)" \

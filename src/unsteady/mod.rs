@@ -1005,6 +1005,7 @@ impl Simulation {
         let layout = rings.upstream == expected.upstream
             && rings.te_panel == expected.te_panel
             && rings.side_links == expected.side_links
+            && rings.encounter == expected.encounter
             && rings.te_offsets == self.te_offsets
             && rings.te_anchors.len() == rings.te_panel.len()
             && rings
