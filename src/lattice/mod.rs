@@ -17,7 +17,7 @@ use crate::error::{Error, Result};
 use crate::flight::Inputs;
 use crate::geometry::Aircraft;
 pub use crate::geometry::Reference;
-use crate::maths::Vec3;
+use crate::maths::{line_distance, Vec3};
 use serde::{Deserialize, Serialize};
 use std::ops::Range;
 
@@ -372,11 +372,10 @@ impl Lattice {
                     strip.panels.clone().find_map(|i| {
                         let (front, back) = back_of(i);
                         let edge = back - front;
-                        let length = edge.norm();
-                        let u = (p - front).dot(&edge) / (length * length);
-                        let off = (p - front - edge * u).norm();
+                        let u = (p - front).dot(&edge) / edge.norm_squared();
                         let end = if i == last { 1.0 - 1e-9 } else { 1.0 };
-                        (off <= 1e-9 * length && (0.0..end).contains(&u))
+                        let on = line_distance(p, &front, &back) <= 1e-9 * edge.norm();
+                        (on && (0.0..end).contains(&u))
                             .then(|| ((t, side), (i..=last).map(|k| back_of(k).1).collect()))
                     })
                 })
@@ -386,15 +385,14 @@ impl Lattice {
         // edges it runs along are straight there (a flat body's edge), so that it
         // lies on their side legs, whose load points it then does not disturb
         let straight = |from: &Vec3, path: &[Vec3]| {
-            let to = path.last().copied().unwrap_or(*from);
-            let line = to - from;
-            let length = line.norm();
-            path.iter().all(|p| {
-                ((p - from) - line * ((p - from).dot(&line) / (length * length))).norm()
-                    <= 1e-9 * length
-            })
+            let Some(to) = path.last() else {
+                return true;
+            };
+            let length = (to - from).norm();
+            path.iter()
+                .all(|p| line_distance(p, from, to) <= 1e-9 * length)
         };
-        let corner = |(s, side): (usize, usize)| if side == 0 { te[s].0 } else { te[s].1 };
+        let corner = |at: (usize, usize)| te_corner(&te, at);
         let source = |own: (usize, usize)| {
             // a chain of edges ends within as many steps as there are wings
             let mut at = own;
@@ -444,11 +442,19 @@ impl TeVertices {
 /// The trailing-edge corner values `te` with each corner's replaced by that of
 /// its source ([`Lattice::te_sources`]).
 pub fn follow(sources: &[[(usize, usize); 2]], te: &[(Vec3, Vec3)]) -> Vec<(Vec3, Vec3)> {
-    let value = |(s, side): (usize, usize)| if side == 0 { te[s].0 } else { te[s].1 };
     sources
         .iter()
-        .map(|[a, b]| (value(*a), value(*b)))
+        .map(|&[a, b]| (te_corner(te, a), te_corner(te, b)))
         .collect()
+}
+
+/// Corner `side` (0 a, 1 b) of strip `s` among the trailing-edge corner values `te`.
+fn te_corner(te: &[(Vec3, Vec3)], (s, side): (usize, usize)) -> Vec3 {
+    if side == 0 {
+        te[s].0
+    } else {
+        te[s].1
+    }
 }
 
 impl Lattice {

@@ -21,7 +21,7 @@ use crate::error::{Error, Result};
 use crate::kernel::{self, Segments};
 use crate::lattice::{Lattice, TeVertices};
 use crate::maths::bilinear;
-use crate::maths::Vec3;
+use crate::maths::{line_distance, Vec3};
 use crate::solver::sources::{eps_of, segment_distance, Surfaces};
 use nalgebra::{DMatrix, DVector, Dyn, LU};
 use rayon::prelude::*;
@@ -696,11 +696,8 @@ fn junction_legs(
             for (side, (u, v)) in [(1, 2), (3, 0)].into_iter().enumerate() {
                 let p = (ring[i][u] + ring[i][v]) * 0.5;
                 // on the line of this side (within 1e-9 of its length)
-                let (a, t) = (ring[i][u], ring[i][v] - ring[i][u]);
-                let on_line = |q: &Vec3| {
-                    let r = q - a;
-                    (r - t * (r.dot(&t) / t.norm_squared())).norm() <= 1e-9 * t.norm()
-                };
+                let (a, b) = (&ring[i][u], &ring[i][v]);
+                let on_line = |q: &Vec3| line_distance(q, a, b) <= 1e-9 * (b - a).norm();
                 let others = lattice
                     .strips
                     .iter()
