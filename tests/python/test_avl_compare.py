@@ -327,6 +327,28 @@ def test_unresolved_wakes_are_reported(avl_file, tmp_path):
         assert warned == (name in UNUSABLE), f"{avl_file.name} at {alpha} deg: {r.stderr}"
 
 
+# Files outside the suite whose surfaces meet at junctions (b737's wing root on the
+# fuselage's edge; d81's wing root and fins on it) or sit in a wind tunnel (NOALBE and
+# NOLOAD walls: d81t, ttest). Their CL within 4 %: the suite's 3 % but for ttest, the
+# vanilla of the suite's neighbours in a tunnel, whose tail's downwash puts vanilla
+# itself at +4.0 % in free air (AVL's core between components; docs/validation.md).
+# Before the trailing legs followed the edges and the walls were read, b737 was -20 %,
+# d81 of the wrong sign and the tunnel files off by more than their own size.
+JUNCTION_AND_TUNNEL = ["b737", "d81", "d81t", "ttest"]
+
+
+@pytest.mark.parametrize("name", JUNCTION_AND_TUNNEL)
+def test_junctions_and_tunnel_walls_lift_as_avl(name, tmp_path):
+    require_inputs()
+    avl_file = RUNS / f"{name}.avl"
+    toml = import_avl(avl_file, tmp_path)
+    for alpha in ALPHAS:
+        ref = avl_results(avl_file, alpha)["CL"]
+        got = json.loads(uvlm("steady", toml, "--alpha", alpha, "--no-compressibility",
+                              "--json"))["CL"]
+        assert abs(got - ref) <= 0.04 * abs(ref), f"{name} at {alpha} deg: CL {got} AVL {ref}"
+
+
 def test_every_sample_file_imports(tmp_path):
     """All of AVL's sample files import. One without a lifting surface (BODYs only)
     becomes an aircraft file that says so, and `uvlm steady` then stops with that
