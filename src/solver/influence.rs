@@ -365,6 +365,11 @@ impl Rings {
     /// [`Rings::near_wake_encounter`] of the trailing-edge rings among `which`
     /// with the strengths `gamma`, summed at `points` (on the surfaces `on`): the
     /// change the encounter core makes to the velocity of these rings there.
+    /// Per target surface, the legs of the near wakes that act on it with the
+    /// encounter core form one field, evaluated by the vectorised sums
+    /// ([`kernel::Field::induced`]) as 2 q(k eps) - q(2 k eps) - q(0): the law of
+    /// [`kernel::encounter_change`] per leg, rounded differently (the three sums
+    /// are formed apart), each point's sum in a fixed order.
     pub fn near_wake_encounter_sum(
         &self,
         which: impl Iterator<Item = usize>,
@@ -372,24 +377,42 @@ impl Rings {
         points: &[Vec3],
         on: &[usize],
     ) -> Vec<Vec3> {
+        let mut out = vec![Vec3::zeros(); points.len()];
         let strip = self.te_strips();
         let near: Vec<(usize, f64)> = which.filter_map(|j| Some((strip[j]?, gamma[j]))).collect();
-        if self.encounter.is_none()
-            || self.te_offsets.is_empty()
-            || near.is_empty()
-            || on.len() != points.len()
-        {
-            return vec![Vec3::zeros(); points.len()];
+        let Some(e) = &self.encounter else {
+            return out;
+        };
+        if self.te_offsets.is_empty() || near.is_empty() || on.len() != points.len() {
+            return out;
         }
-        points
-            .par_iter()
-            .zip(on)
-            .map(|(p, &t)| {
-                near.iter()
-                    .map(|&(s, g)| self.near_wake_encounter(s, p, t) * g)
-                    .sum()
-            })
-            .collect()
+        let mut targets: Vec<usize> = on.to_vec();
+        targets.sort_unstable();
+        targets.dedup();
+        for t in targets {
+            let mut legs = kernel::Field::default();
+            for &(s, g) in &near {
+                let from = e.strip_surface[s];
+                let plain = e.touch.get(from).map_or(from == t, |row| row[t]);
+                if let (false, Some(q)) = (plain, self.near_wake(s)) {
+                    for i in [1, 3] {
+                        legs.push(&q[i], &q[(i + 1) % 4], g, e.eps[s]);
+                    }
+                }
+            }
+            if legs.is_empty() {
+                continue;
+            }
+            let index: Vec<usize> = (0..points.len()).filter(|&i| on[i] == t).collect();
+            let at: Vec<Vec3> = index.iter().map(|&i| points[i]).collect();
+            let cored = legs.induced(&at, e.k);
+            let cored2 = legs.induced(&at, 2.0 * e.k);
+            let plain = legs.induced(&at, 0.0);
+            for (n, &i) in index.iter().enumerate() {
+                out[i] = cored[n] * 2.0 - cored2[n] - plain[n];
+            }
+        }
+        out
     }
 
     pub fn len(&self) -> usize {
@@ -1261,6 +1284,67 @@ mod tests {
             }
         }
         // the wing's near wakes pass the tail within a few core lengths
+        assert!(changed > 1e-3, "{changed:e}");
+    }
+
+    /// The near wakes' encounter change summed at the load points (the loads'
+    /// part of 3.3.6) against the law assembled leg by leg: strength times
+    /// 2 q(k eps) - q(2 k eps) - q(0) of Eq. 3.25 for the legs of near wakes on
+    /// another surface, nothing on their own; near wakes 12 m long, strengths
+    /// varying, for all rings and for a part of them.
+    #[test]
+    fn near_wake_encounter_sum_is_the_law_leg_by_leg() {
+        let l = transport();
+        let corners: Vec<[Vec3; 4]> = (0..l.panels.len())
+            .map(|i| l.deflected_corners(i, &vec![0.0; l.controls.len()]))
+            .collect();
+        let offsets = vec![[Vec3::new(12.0, 0.0, -0.3); 2]; l.strips.len()];
+        let surfaces = Surfaces::of(&l);
+        let k = 2.0;
+        let rings = Rings::new(&l, corners, &offsets)
+            .unwrap()
+            .with_encounter(NearWakeEncounter::of(&surfaces, k));
+        let points = load_points(&rings);
+        let on = rings.load_point_surfaces();
+        let gamma: Vec<f64> = (0..rings.len())
+            .map(|j| 1.0 + (0.3 * j as f64).sin())
+            .collect();
+        let strip_of: std::collections::HashMap<usize, usize> = rings
+            .te_panel
+            .iter()
+            .enumerate()
+            .map(|(s, &j)| (j, s))
+            .collect();
+        let mut changed = 0.0f64;
+        for which in [0..rings.len(), rings.len() / 3..rings.len()] {
+            let got = rings.near_wake_encounter_sum(which.clone(), &gamma, &points, &on);
+            for (i, p) in points.iter().enumerate() {
+                let (mut want, mut scale) = (Vec3::zeros(), 1.0);
+                for j in which.clone() {
+                    let Some(&s) = strip_of.get(&j) else { continue };
+                    let t = surfaces.of_strip[s];
+                    if surfaces.plain(t, on[i]) {
+                        continue;
+                    }
+                    let q = rings.near_wake(s).unwrap();
+                    let core = k * surfaces.eps[t];
+                    for e in [1, 3] {
+                        let (a, b) = (&q[e], &q[(e + 1) % 4]);
+                        let plain = kernel::segment(p, a, b, gamma[j], 0.0);
+                        want += kernel::segment(p, a, b, 2.0 * gamma[j], core)
+                            - kernel::segment(p, a, b, gamma[j], 2.0 * core)
+                            - plain;
+                        scale += plain.norm();
+                    }
+                }
+                assert!(
+                    (got[i] - want).norm() <= 1e-12 * scale,
+                    "{i}: {} vs {want}",
+                    got[i]
+                );
+                changed = changed.max(want.norm());
+            }
+        }
         assert!(changed > 1e-3, "{changed:e}");
     }
 }
