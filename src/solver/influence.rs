@@ -1233,14 +1233,9 @@ mod tests {
         }
     }
 
-    /// The near wakes' encounter core (3.3.6) in the influence matrix: every
-    /// column of a trailing-edge panel, assembled in the test segment by segment
-    /// from the law (Eq. 3.24, 3.25), is the plain ring and the spanwise edges of
-    /// its near wake everywhere, the near wake's legs plain on its own surface and
-    /// 2 q(k eps) - q(2 k eps) on the others'; near wakes 12 m long, so
-    /// the wing's reach the tail.
-    #[test]
-    fn near_wakes_take_the_encounter_core_on_the_other_surfaces() {
+    /// The transport undeflected with near wakes 12 m long (so that the wing's
+    /// reach the tail) and the encounter core k = 2: its surfaces, k and rings.
+    fn long_near_wakes() -> (Surfaces, f64, Rings) {
         let l = transport();
         let corners: Vec<[Vec3; 4]> = (0..l.panels.len())
             .map(|i| l.deflected_corners(i, &vec![0.0; l.controls.len()]))
@@ -1251,6 +1246,18 @@ mod tests {
         let rings = Rings::new(&l, corners, &offsets)
             .unwrap()
             .with_encounter(NearWakeEncounter::of(&surfaces, k));
+        (surfaces, k, rings)
+    }
+
+    /// The near wakes' encounter core (3.3.6) in the influence matrix: every
+    /// column of a trailing-edge panel, assembled in the test segment by segment
+    /// from the law (Eq. 3.24, 3.25), is the plain ring and the spanwise edges of
+    /// its near wake everywhere, the near wake's legs plain on its own surface and
+    /// 2 q(k eps) - q(2 k eps) on the others'; near wakes 12 m long, so
+    /// the wing's reach the tail.
+    #[test]
+    fn near_wakes_take_the_encounter_core_on_the_other_surfaces() {
+        let (surfaces, k, rings) = long_near_wakes();
         let m = matrix(&rings);
         let plain = matrix(&rings.clone().with_encounter(None));
         let mut changed = 0.0f64;
@@ -1294,16 +1301,7 @@ mod tests {
     /// varying, for all rings and for a part of them.
     #[test]
     fn near_wake_encounter_sum_is_the_law_leg_by_leg() {
-        let l = transport();
-        let corners: Vec<[Vec3; 4]> = (0..l.panels.len())
-            .map(|i| l.deflected_corners(i, &vec![0.0; l.controls.len()]))
-            .collect();
-        let offsets = vec![[Vec3::new(12.0, 0.0, -0.3); 2]; l.strips.len()];
-        let surfaces = Surfaces::of(&l);
-        let k = 2.0;
-        let rings = Rings::new(&l, corners, &offsets)
-            .unwrap()
-            .with_encounter(NearWakeEncounter::of(&surfaces, k));
+        let (surfaces, k, rings) = long_near_wakes();
         let points = load_points(&rings);
         let on = rings.load_point_surfaces();
         let gamma: Vec<f64> = (0..rings.len())
