@@ -117,6 +117,14 @@ impl NearWakeEncounter {
             k,
         })
     }
+
+    /// Whether strip `s`'s near wake acts on surface `on` by the plain law: on its
+    /// own surface and on those touching it (its own only in states written
+    /// before `touch`).
+    fn plain(&self, s: usize, on: usize) -> bool {
+        let from = self.strip_surface[s];
+        self.touch.get(from).map_or(from == on, |row| row[on])
+    }
 }
 
 /// The Prandtl-Glauert-Goethert map of the lattice (Goethert's rule): the linear
@@ -350,9 +358,7 @@ impl Rings {
         let (Some(e), Some(q)) = (&self.encounter, self.near_wake(s)) else {
             return Vec3::zeros();
         };
-        let from = e.strip_surface[s];
-        let plain = e.touch.get(from).map_or(from == on, |row| row[on]);
-        if plain {
+        if e.plain(s, on) {
             return Vec3::zeros();
         }
         let core = e.k * e.eps[s];
@@ -367,7 +373,8 @@ impl Rings {
     /// change the encounter core makes to the velocity of these rings there.
     /// Per target surface, the legs of the near wakes that act on it with the
     /// encounter core form one field, evaluated by the vectorised sums
-    /// ([`kernel::Field::induced`]) as 2 q(k eps) - q(2 k eps) - q(0): the law of
+    /// ([`kernel::Field::induced`], combined by [`Surfaces::encounter_core`]) as
+    /// 2 q(k eps) - q(2 k eps) - q(0): the law of
     /// [`kernel::encounter_change`] per leg, rounded differently (the three sums
     /// are formed apart), each point's sum in a fixed order.
     pub fn near_wake_encounter_sum(
@@ -392,9 +399,7 @@ impl Rings {
         for t in targets {
             let mut legs = kernel::Field::default();
             for &(s, g) in &near {
-                let from = e.strip_surface[s];
-                let plain = e.touch.get(from).map_or(from == t, |row| row[t]);
-                if let (false, Some(q)) = (plain, self.near_wake(s)) {
+                if let (false, Some(q)) = (e.plain(s, t), self.near_wake(s)) {
                     for i in [1, 3] {
                         legs.push(&q[i], &q[(i + 1) % 4], g, e.eps[s]);
                     }
@@ -405,11 +410,10 @@ impl Rings {
             }
             let index: Vec<usize> = (0..points.len()).filter(|&i| on[i] == t).collect();
             let at: Vec<Vec3> = index.iter().map(|&i| points[i]).collect();
-            let cored = legs.induced(&at, e.k);
-            let cored2 = legs.induced(&at, 2.0 * e.k);
+            let cored = Surfaces::encounter_core(e.k, |k| legs.induced(&at, k));
             let plain = legs.induced(&at, 0.0);
             for (n, &i) in index.iter().enumerate() {
-                out[i] = cored[n] * 2.0 - cored2[n] - plain[n];
+                out[i] = cored[n] - plain[n];
             }
         }
         out
