@@ -519,9 +519,13 @@ impl Tree {
             }
             let axis = (hi - lo).imax();
             let half = order.len() / 2;
-            order.select_nth_unstable_by(half, |&p, &q| {
-                mid[p][axis].total_cmp(&mid[q][axis]).then(p.cmp(&q))
-            });
+            // the keys beside the indices (no look-up per comparison); the same
+            // comparisons, so the same order as selecting on the indices
+            let mut keyed: Vec<(f64, usize)> = order.iter().map(|&j| (mid[j][axis], j)).collect();
+            keyed.select_nth_unstable_by(half, |p, q| p.0.total_cmp(&q.0).then(p.1.cmp(&q.1)));
+            for (o, (_, j)) in order.iter_mut().zip(keyed) {
+                *o = j;
+            }
             let (left, right) = order.split_at_mut(half);
             let l = self.split(left, start, mid);
             let r = self.split(right, start + half, mid);
@@ -543,7 +547,13 @@ impl Tree {
         let leaves: Vec<usize> = (0..n)
             .filter(|&id| self.nodes[id].children.is_none())
             .collect();
-        let done: Vec<_> = leaves.par_iter().map(|&id| self.leaf(id)).collect();
+        // (a few leaves or nodes per task: a small tree, as the newest block of a
+        // rigid wake, is built on the calling thread without waking the others)
+        let done: Vec<_> = leaves
+            .par_iter()
+            .with_min_len(4)
+            .map(|&id| self.leaf(id))
+            .collect();
         for (&id, (bx, core, m)) in leaves.iter().zip(done) {
             boxes[id] = bx;
             self.nodes[id].center = (bx.0 + bx.1) * 0.5;
@@ -557,17 +567,24 @@ impl Tree {
                 self.nodes[id].core = self.nodes[l].core.max(self.nodes[r].core);
             }
         }
+        // the largest squared distance, then one root: the same radius as the
+        // largest distance (the root is monotonic and correctly rounded)
         let radii: Vec<f64> = self
             .nodes
             .par_iter()
+            .with_min_len(16)
             .map(|node| {
-                (node.start..node.end)
-                    .map(|j| {
-                        (self.field.a(j) - node.center)
-                            .norm()
-                            .max((self.field.b(j) - node.center).norm())
-                    })
-                    .fold(0.0, f64::max)
+                let c = &node.center;
+                let (f, mut r2) = (&self.field, 0.0f64);
+                for j in node.start..node.end {
+                    for p in [f.a(j), f.b(j)] {
+                        let d2 = (p - c).norm_squared();
+                        if d2 > r2 {
+                            r2 = d2;
+                        }
+                    }
+                }
+                r2.sqrt()
             })
             .collect();
         for (node, r) in self.nodes.iter_mut().zip(radii) {
@@ -590,7 +607,12 @@ impl Tree {
             }
             self.moments[id] = m;
         }
-        self.far = self.moments.par_iter().map(far_vectors).collect();
+        self.far = self
+            .moments
+            .par_iter()
+            .with_min_len(16)
+            .map(far_vectors)
+            .collect();
     }
 
     /// Bounding box, largest core length (k eps) and moments of leaf `id` about
@@ -613,6 +635,9 @@ impl Tree {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: detect() returns Avx512 only where the processor has AVX-512F.
             Isa::Avx512 => unsafe { self.moments_avx512(start..end, &center) },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: detect() returns Avx2 only where the processor has AVX2 and FMA.
+            Isa::Avx2 => unsafe { self.moments_avx2(start..end, &center) },
             _ => self.moments_of(start..end, &center),
         };
         ((lo, hi), core, m)
@@ -625,6 +650,14 @@ impl Tree {
         range: std::ops::Range<usize>,
         center: &Vec3,
     ) -> [[f64; 3]; NM] {
+        self.moments_of(range, center)
+    }
+
+    /// [`Tree::moments_of`] compiled for AVX2 (the same operations in wider
+    /// registers: bitwise the same moments).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn moments_avx2(&self, range: std::ops::Range<usize>, center: &Vec3) -> [[f64; 3]; NM] {
         self.moments_of(range, center)
     }
 
@@ -1371,6 +1404,31 @@ mod tests {
                 for (a, b) in v.iter().zip(&reference) {
                     assert!((a - b).norm() < 1e-13 * scale, "{isa:?}: {a} vs {b}");
                 }
+            }
+        }
+    }
+
+    /// The leaves' moments compiled for each instruction set are bitwise those
+    /// of the portable code (the same operations: trees, and so results, do not
+    /// depend on the processor's vector width).
+    #[test]
+    fn leaf_moments_are_the_same_on_every_path() {
+        let tree = Tree::new(sheet(12, 10), 0.3);
+        let center = Vec3::new(0.3, -0.2, 0.05);
+        for range in [0..tree.field.len(), 3..17, 5..6] {
+            let reference = tree.moments_of(range.clone(), &center);
+            for isa in Isa::available() {
+                let m = match isa {
+                    #[cfg(target_arch = "x86_64")]
+                    // SAFETY: `isa` is among the processor's available paths.
+                    Isa::Avx512 => unsafe { tree.moments_avx512(range.clone(), &center) },
+                    #[cfg(target_arch = "x86_64")]
+                    // SAFETY: as above.
+                    Isa::Avx2 => unsafe { tree.moments_avx2(range.clone(), &center) },
+                    _ => tree.moments_of(range.clone(), &center),
+                };
+                let bits = |m: &[[f64; 3]; NM]| m.map(|c| c.map(f64::to_bits));
+                assert_eq!(bits(&m), bits(&reference), "{isa:?}");
             }
         }
     }
