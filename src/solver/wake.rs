@@ -60,6 +60,7 @@
 
 use crate::kernel::{Field, SegmentSet, Segments};
 use crate::maths::Vec3;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 
@@ -589,22 +590,32 @@ impl Wake {
         }
     }
 
-    /// The closing legs of strip `s`'s oldest ring with strength `gamma`: from its
-    /// back corners over `length` along the unit direction `d` (module doc).
-    fn add_legs(&self, set: &mut SegmentSet, s: usize, gamma: f64, d: &Vec3, length: f64) {
+    /// The closing legs of strip `s`'s oldest ring with strength `gamma` and
+    /// core length `eps`: from its back corners over `length` along the unit
+    /// direction `d` (module doc).
+    fn add_legs(
+        &self,
+        set: &mut SegmentSet,
+        s: usize,
+        gamma: f64,
+        eps: f64,
+        d: &Vec3,
+        length: f64,
+    ) {
         let c = self.ring(self.gamma.len() - 1, s);
-        set.add(c[2], c[2] + d * length, gamma, self.eps[s]);
-        set.add(c[3] + d * length, c[3], gamma, self.eps[s]);
+        set.add(c[2], c[2] + d * length, gamma, eps);
+        set.add(c[3] + d * length, c[3], gamma, eps);
     }
 
     /// Length of the closing legs seen from `origin` (e.g. the aircraft):
-    /// [`CLOSURE_LENGTH`] times the distance of the wake's oldest row, so that the
-    /// part left out of a semi-infinite leg is negligible at every point nearer.
-    fn legs_length(&self, origin: &Vec3) -> f64 {
+    /// [`CLOSURE_LENGTH`] times the distance of the wake's oldest row (at least the
+    /// largest core length of the legs), so that the part left out of a
+    /// semi-infinite leg is negligible at every point nearer.
+    fn legs_length(&self, origin: &Vec3, largest_eps: f64) -> f64 {
         let far = self.rows.back().map_or(0.0, |r| {
             r.iter().map(|p| (p - origin).norm()).fold(0.0, f64::max)
         });
-        CLOSURE_LENGTH * far.max(self.eps.iter().copied().fold(0.0, f64::max))
+        CLOSURE_LENGTH * far.max(largest_eps)
     }
 
     /// The closing trailing legs of a closed wake (empty otherwise): from each
@@ -613,12 +624,27 @@ impl Wake {
     /// row went on to infinity (module doc). Their length is [`CLOSURE_LENGTH`]
     /// times the distance of that row from `origin`.
     pub fn closure(&self, d: &Vec3, origin: &Vec3) -> Segments {
+        self.closure_of_strips(|_| true, None, d, origin)
+    }
+
+    /// [`Wake::closure`] of the part [`Wake::of_strips`] makes with the same
+    /// `keep` and `eps`, without copying the wake: the same segments.
+    pub fn closure_of_strips(
+        &self,
+        keep: impl Fn(usize) -> bool,
+        eps: Option<f64>,
+        d: &Vec3,
+        origin: &Vec3,
+    ) -> Segments {
         let mut set = SegmentSet::new();
         if self.closed && !self.gamma.is_empty() {
-            let length = self.legs_length(origin);
+            let eps_of = |s: usize| eps.unwrap_or(self.eps[s]);
+            let largest = (0..self.eps.len()).map(eps_of).fold(0.0, f64::max);
+            let length = self.legs_length(origin, largest);
             let last = self.gamma.len() - 1;
             for s in 0..self.strip_vertices.len() {
-                self.add_legs(&mut set, s, self.gamma[last][s], d, length);
+                let gamma = if keep(s) { self.gamma[last][s] } else { 0.0 };
+                self.add_legs(&mut set, s, gamma, eps_of(s), d, length);
             }
         }
         set.finish()
@@ -634,7 +660,15 @@ impl Wake {
             self.add_free_ring(&mut set, k, s, 1.0);
         }
         if self.closed && !self.gamma.is_empty() {
-            self.add_legs(&mut set, s, 1.0, d, self.legs_length(origin));
+            let largest = self.eps.iter().copied().fold(0.0, f64::max);
+            self.add_legs(
+                &mut set,
+                s,
+                1.0,
+                self.eps[s],
+                d,
+                self.legs_length(origin, largest),
+            );
         }
         let mut attached = SegmentSet::new();
         if !self.gamma.is_empty() {
@@ -762,14 +796,17 @@ impl Wake {
             })
             .collect();
         let key = |k: usize| keys[k];
-        let mut out = Vec::new();
+        let mut ranges = Vec::new();
         let mut start = 0;
         while start < n {
             let end = (start..n).find(|&k| key(k) != key(start)).unwrap_or(n);
-            out.push((key(start), self.field_of(start..end)));
+            ranges.push((key(start), start..end));
             start = end;
         }
-        out
+        ranges
+            .into_par_iter()
+            .map(|(key, rows)| (key, self.field_of(rows)))
+            .collect()
     }
 }
 
@@ -834,6 +871,22 @@ mod tests {
         let changed: Vec<usize> = (0..after.len()).filter(|&i| !same(&after[i])).collect();
         assert!(after.len() >= 3, "{}", after.len());
         assert_eq!(changed, vec![0, after.len() - 1]);
+    }
+
+    /// The closing legs of a part of the wake, made without copying it, are
+    /// those of the copy (bitwise), with its strips' strengths and cores.
+    #[test]
+    fn closing_legs_of_strips_are_those_of_the_part() {
+        let w = wake(20);
+        assert!(w.is_closed());
+        let (d, origin) = (Vec3::new(1.0, 0.0, 0.1).normalize(), Vec3::zeros());
+        for eps in [None, Some(0.3)] {
+            for keep in [|s: usize| s == 1, |s: usize| s != 1, |_| true] {
+                let part = w.of_strips(keep, eps).closure(&d, &origin);
+                assert_eq!(w.closure_of_strips(keep, eps, &d, &origin), part);
+                assert!(!part.is_empty());
+            }
+        }
     }
 
     /// A closed wake of uniform strength laid along the free stream induces what

@@ -258,7 +258,7 @@ pub struct Simulation {
     /// function of its segments alone and the results do not depend on this
     /// cache. Not serialised.
     #[serde(skip)]
-    wake_blocks: Vec<(BlockKey, Field, Arc<Tree>)>,
+    wake_blocks: Vec<(BlockKey, Arc<Field>, Arc<Tree>)>,
     /// What depends on the lattice alone ([`LatticeParts`]), made once; not
     /// serialised (a function of the lattice).
     #[serde(skip)]
@@ -1772,7 +1772,8 @@ impl Simulation {
         };
         let parts = (0..surfaces.count)
             .map(|t| {
-                let part = |eps| self.wake.of_strips(|s| surfaces.of_strip[s] == t, eps);
+                let keep = |s: usize| surfaces.of_strip[s] == t;
+                let part = |eps| self.wake.of_strips(keep, eps);
                 let cored = || part(Some(surfaces.eps[t]));
                 let (own, cored_free) = match self.evaluation {
                     Evaluation::Direct => (
@@ -1799,8 +1800,8 @@ impl Simulation {
                     surface: t,
                     own,
                     cored: cored_free,
-                    legs: self.legs_sources(&part(None)),
-                    legs_cored: self.legs_sources(&cored()),
+                    legs: self.legs_sources(keep, None),
+                    legs_cored: self.legs_sources(keep, Some(surfaces.eps[t])),
                 }
             })
             .collect();
@@ -1831,8 +1832,8 @@ impl Simulation {
     /// The trees of [`Self::refresh_wake_forest`], reusing those of `cached`.
     fn wake_trees(
         &self,
-        cached: &[(BlockKey, Field, Arc<Tree>)],
-    ) -> Vec<(BlockKey, Field, Arc<Tree>)> {
+        cached: &[(BlockKey, Arc<Field>, Arc<Tree>)],
+    ) -> Vec<(BlockKey, Arc<Field>, Arc<Tree>)> {
         let Some(surfaces) = self.encounter() else {
             return self.wake_block_trees(&self.wake, None, 0, cached);
         };
@@ -1861,8 +1862,8 @@ impl Simulation {
         wake: &Wake,
         surface: Option<usize>,
         level: u8,
-        cached: &[(BlockKey, Field, Arc<Tree>)],
-    ) -> Vec<(BlockKey, Field, Arc<Tree>)> {
+        cached: &[(BlockKey, Arc<Field>, Arc<Tree>)],
+    ) -> Vec<(BlockKey, Arc<Field>, Arc<Tree>)> {
         let rows = if self.settings.free_wake {
             0
         } else {
@@ -1884,7 +1885,7 @@ impl Simulation {
                         self.settings.k_encounter,
                     )),
                 };
-                (key, field, tree)
+                (key, Arc::new(field), tree)
             })
             .collect()
     }
@@ -1892,13 +1893,14 @@ impl Simulation {
     /// The closing legs of a closed wake ([`Wake::closure`], earth frame) in the
     /// selected evaluation: a few long segments, outside the treecodes.
     fn closure_sources(&self) -> Sources {
-        self.legs_sources(&self.wake)
+        self.legs_sources(|_| true, None)
     }
 
-    /// [`Self::closure_sources`] of `wake` (the whole wake or the part one
-    /// surface shed, [`Wake::of_strips`]).
-    fn legs_sources(&self, wake: &Wake) -> Sources {
-        let legs = wake.closure(&self.free_stream_earth(), &self.placement.r0);
+    /// [`Self::closure_sources`] of the part of the wake [`Wake::of_strips`] makes
+    /// with `keep` and `eps` ([`Wake::closure_of_strips`]).
+    fn legs_sources(&self, keep: impl Fn(usize) -> bool, eps: Option<f64>) -> Sources {
+        let (d, origin) = (self.free_stream_earth(), self.placement.r0);
+        let legs = self.wake.closure_of_strips(keep, eps, &d, &origin);
         match self.evaluation {
             Evaluation::Direct => Sources::Direct(legs),
             Evaluation::Fast => Sources::Fast(Box::new(Field::from_segments(&legs, |p| *p))),
@@ -1951,7 +1953,7 @@ impl Simulation {
         };
         match wake {
             Inwash::Whole(w) => {
-                let legs = self.legs_sources(&self.wake).induced(&pe, k_own);
+                let legs = self.closure_sources().induced(&pe, k_own);
                 add(&mut v, free(w, &pe, k_own), legs);
             }
             Inwash::BySurface(parts) => {
