@@ -519,6 +519,11 @@ impl Field {
         self.eps[j]
     }
 
+    /// Sets every segment's core length to `eps`.
+    pub fn set_eps(&mut self, eps: f64) {
+        self.eps.iter_mut().for_each(|e| *e = eps);
+    }
+
     /// Per segment the core term `k * eps * len` of the kernel (Eq. 3.25).
     pub(crate) fn cores(&self, k: f64) -> Vec<f64> {
         self.len

@@ -60,7 +60,6 @@
 
 use crate::kernel::{Field, SegmentSet, Segments};
 use crate::maths::Vec3;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 
@@ -796,17 +795,14 @@ impl Wake {
             })
             .collect();
         let key = |k: usize| keys[k];
-        let mut ranges = Vec::new();
+        let mut out = Vec::new();
         let mut start = 0;
         while start < n {
             let end = (start..n).find(|&k| key(k) != key(start)).unwrap_or(n);
-            ranges.push((key(start), start..end));
+            out.push((key(start), self.field_of(start..end)));
             start = end;
         }
-        ranges
-            .into_par_iter()
-            .map(|(key, rows)| (key, self.field_of(rows)))
-            .collect()
+        out
     }
 }
 

@@ -426,6 +426,32 @@ impl Tree {
         Tree::build(field, theta, k, Law::Encounter)
     }
 
+    /// The tree [`Tree::with_encounter_core`] builds from this tree's segments
+    /// (a tree without core) with every core length set to `eps`, made from this
+    /// one: the same segments in the same clusters with the same moments (none
+    /// depends on a core), so only the cores are new; bitwise the tree built
+    /// from scratch (tested), at a fraction of its cost.
+    pub fn encounter_twin(&self, eps: f64, k: f64) -> Tree {
+        assert!(
+            self.core.is_empty(),
+            "a tree with cores has no encounter twin"
+        );
+        let mut twin = self.clone();
+        twin.field.set_eps(eps);
+        twin.k = k;
+        twin.law = Law::Encounter;
+        if !twin.field.is_empty() {
+            for node in &mut twin.nodes {
+                node.core = k * eps;
+            }
+            if k != 0.0 {
+                twin.core = twin.field.cores(k);
+                twin.core2 = twin.field.cores(2.0 * k);
+            }
+        }
+        twin
+    }
+
     fn build(field: Field, theta: f64, k: f64, law: Law) -> Tree {
         let n = field.len();
         let mut order: Vec<usize> = (0..n).collect();
@@ -1406,6 +1432,22 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The encounter twin of a plain tree is the tree built from scratch with
+    /// the encounter core and that core length: the same velocities, bitwise.
+    #[test]
+    fn encounter_twin_is_the_tree_built_with_the_core() {
+        let field = sheet(14, 10);
+        let (eps, k) = (0.07, 2.0);
+        let mut cored = field.clone();
+        cored.set_eps(eps);
+        let built = Tree::with_encounter_core(cored, 0.3, k);
+        let twin = Tree::new(field, 0.3).encounter_twin(eps, k);
+        let points = rising_points();
+        let bits = |v: Vec<Vec3>| v.iter().map(|p| p.map(f64::to_bits)).collect::<Vec<_>>();
+        assert_eq!(bits(twin.induced(&points)), bits(built.induced(&points)));
+        assert_eq!(format!("{twin:?}"), format!("{built:?}"));
     }
 
     /// The leaves' moments compiled for each instruction set are bitwise those

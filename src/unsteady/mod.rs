@@ -395,7 +395,8 @@ pub struct StepTimings {
 
 /// A cached wake tree: the block's key ([`Wake::blocks`]), the surface whose part of
 /// the wake it holds ([`Wake::of_strips`]; None: the whole wake) and whether it
-/// carries the encounter core (1, [`Tree::with_encounter_core`]) or none (0).
+/// carries the encounter core (1, [`Tree::with_encounter_core`], made as the
+/// plain tree's [`Tree::encounter_twin`]) or none (0).
 type BlockKey = (u64, Option<usize>, u8);
 
 /// The wake's inwash sources: the whole wake with one core, or per shedding
@@ -1835,33 +1836,48 @@ impl Simulation {
         cached: &[(BlockKey, Arc<Field>, Arc<Tree>)],
     ) -> Vec<(BlockKey, Arc<Field>, Arc<Tree>)> {
         let Some(surfaces) = self.encounter() else {
-            return self.wake_block_trees(&self.wake, None, 0, cached);
+            return self.wake_block_trees(&self.wake, None, cached);
         };
-        let levels = if self.settings.k_encounter > 0.0 {
-            0..=1
-        } else {
-            0..=0
-        };
+        let k = self.settings.k_encounter;
         let mut out = Vec::new();
         for t in 0..surfaces.count {
-            for level in levels.clone() {
-                let eps = (level > 0).then_some(surfaces.eps[t]);
-                let part = self.wake.of_strips(|s| surfaces.of_strip[s] == t, eps);
-                out.extend(self.wake_block_trees(&part, Some(t), level, cached));
-            }
+            let part = self.wake.of_strips(|s| surfaces.of_strip[s] == t, None);
+            let plain = self.wake_block_trees(&part, Some(t), cached);
+            // the part with the surface's core length has the same segments
+            // (Wake::of_strips): its trees are the plain ones' encounter twins,
+            // kept with them (a kept plain tree comes with its cached segments)
+            let cored: Vec<_> = if k > 0.0 {
+                plain
+                    .par_iter()
+                    .map(|(key, field, tree)| {
+                        let key = (key.0, key.1, 1);
+                        let old = cached
+                            .iter()
+                            .find(|(c, f, _)| *c == key && Arc::ptr_eq(f, field));
+                        let tree = match old {
+                            Some((_, _, tree)) => tree.clone(),
+                            None => Arc::new(tree.encounter_twin(surfaces.eps[t], k)),
+                        };
+                        (key, field.clone(), tree)
+                    })
+                    .collect()
+            } else {
+                Vec::new()
+            };
+            out.extend(plain);
+            out.extend(cored);
         }
         out
     }
 
     /// The blocks of `wake` (the whole wake or the part of `surface`) with their
-    /// trees, with the encounter core k_encounter if `level` is 1, reusing those
-    /// of `cached` whose key and segments are the same. A free wake moves as a whole every step and is one block; a
+    /// trees (level 0: without core), reusing those of `cached` whose key and
+    /// segments are the same. A free wake moves as a whole every step and is one block; a
     /// rigid one is cut into [`WAKE_BLOCK_ROWS`] rows.
     fn wake_block_trees(
         &self,
         wake: &Wake,
         surface: Option<usize>,
-        level: u8,
         cached: &[(BlockKey, Arc<Field>, Arc<Tree>)],
     ) -> Vec<(BlockKey, Arc<Field>, Arc<Tree>)> {
         let rows = if self.settings.free_wake {
@@ -1872,20 +1888,17 @@ impl Simulation {
         wake.blocks(rows)
             .into_par_iter()
             .map(|(block, field)| {
-                let key = (block, surface, level);
+                let key = (block, surface, 0);
                 let old = cached
                     .iter()
                     .find(|(c, f, _)| *c == key && f.same_bits(&field));
-                let tree = match old {
-                    Some((_, _, tree)) => tree.clone(),
-                    None if level == 0 => Arc::new(Tree::new(field.clone(), THETA_INWASH)),
-                    None => Arc::new(Tree::with_encounter_core(
-                        field.clone(),
-                        THETA_INWASH,
-                        self.settings.k_encounter,
-                    )),
-                };
-                (key, Arc::new(field), tree)
+                match old {
+                    Some((_, field, tree)) => (key, field.clone(), tree.clone()),
+                    None => {
+                        let tree = Arc::new(Tree::new(field.clone(), THETA_INWASH));
+                        (key, Arc::new(field), tree)
+                    }
+                }
             })
             .collect()
     }
