@@ -8,7 +8,7 @@
 
 use crate::maths::Vec3;
 use rayon::prelude::*;
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 /// Distance [m] below which a point counts as lying on a segment's line (or on one
 /// of its end points) and the segment induces nothing: the cut-off of 3.3.6.
@@ -123,7 +123,7 @@ impl Segments {
     /// Indexed form of `list` (vertices shared where bitwise equal).
     pub fn from_list(list: &[Segment]) -> Segments {
         let mut out = Segments::default();
-        let mut index: HashMap<[u64; 3], usize> = HashMap::new();
+        let mut index: HashMap<[u64; 3], usize> = HashMap::default();
         let mut vertex = |p: &Vec3, out: &mut Segments| {
             *index.entry(key(p)).or_insert_with(|| {
                 out.vertices.push(*p);
@@ -213,7 +213,8 @@ pub fn induced(points: &[Vec3], segments: &Segments, k: f64) -> Vec<Vec3> {
     if segments.is_empty() {
         return vec![Vec3::zeros(); points.len()];
     }
-    let mut index: HashMap<[u64; 3], usize> = HashMap::with_capacity(points.len());
+    let mut index: HashMap<[u64; 3], usize> =
+        HashMap::with_capacity_and_hasher(points.len(), Default::default());
     let mut unique = Vec::with_capacity(points.len());
     let slot: Vec<usize> = points
         .iter()

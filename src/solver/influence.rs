@@ -25,8 +25,8 @@ use crate::maths::{line_distance, Vec3};
 use crate::solver::sources::{eps_of, segment_distance, Surfaces};
 use nalgebra::{DMatrix, DVector, Dyn, LU};
 use rayon::prelude::*;
+use rustc_hash::FxHashMap as HashMap;
 use serde::{Deserialize, Serialize};
-use std::collections::HashMap;
 use std::sync::Arc;
 
 /// The wing's vortex rings and collocation data, one entry per panel.
@@ -959,7 +959,7 @@ impl PointInfluence {
         let mut kept = vec![false; self.points.len()];
         let mut moved_points = Vec::new();
         let mut direct_slot = vec![usize::MAX; points.len()];
-        let mut moved_index: HashMap<[u64; 3], usize> = HashMap::new();
+        let mut moved_index: HashMap<[u64; 3], usize> = HashMap::default();
         for (k, p) in points.iter().enumerate() {
             let row = self.slot[k];
             if same_bits(p, &self.points[row]) {
@@ -1069,7 +1069,8 @@ pub fn wing_velocities(
 /// The distinct points of `points` (bitwise) in order of first appearance, and the
 /// index among them of each point.
 pub(crate) fn distinct(points: &[Vec3]) -> (Vec<Vec3>, Vec<usize>) {
-    let mut index: HashMap<[u64; 3], usize> = HashMap::with_capacity(points.len());
+    let mut index: HashMap<[u64; 3], usize> =
+        HashMap::with_capacity_and_hasher(points.len(), Default::default());
     let mut unique = Vec::with_capacity(points.len());
     let slot = points
         .iter()
