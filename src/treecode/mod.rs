@@ -574,7 +574,7 @@ impl Tree {
             .filter(|&id| self.nodes[id].children.is_none())
             .collect();
         // (a few leaves or nodes per task: a small tree, as the newest block of a
-        // rigid wake, is built on the calling thread without waking the others)
+        // rigid wake, is built in one task instead of being spread over the pool)
         let done: Vec<_> = leaves
             .par_iter()
             .with_min_len(4)
