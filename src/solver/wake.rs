@@ -608,13 +608,19 @@ impl Wake {
 
     /// Length of the closing legs seen from `origin` (e.g. the aircraft):
     /// [`CLOSURE_LENGTH`] times the distance of the wake's oldest row (at least the
-    /// largest core length of the legs), so that the part left out of a
-    /// semi-infinite leg is negligible at every point nearer.
-    fn legs_length(&self, origin: &Vec3, largest_eps: f64) -> f64 {
+    /// largest core length of the legs: the strips' own, or `eps` for all, as in
+    /// [`Wake::of_strips`]), so that the part left out of a semi-infinite leg is
+    /// negligible at every point nearer.
+    fn legs_length(&self, origin: &Vec3, eps: Option<f64>) -> f64 {
         let far = self.rows.back().map_or(0.0, |r| {
             r.iter().map(|p| (p - origin).norm()).fold(0.0, f64::max)
         });
-        CLOSURE_LENGTH * far.max(largest_eps)
+        let largest = self
+            .eps
+            .iter()
+            .map(|&e| eps.unwrap_or(e))
+            .fold(0.0, f64::max);
+        CLOSURE_LENGTH * far.max(largest)
     }
 
     /// The closing trailing legs of a closed wake (empty otherwise): from each
@@ -637,13 +643,12 @@ impl Wake {
     ) -> Segments {
         let mut set = SegmentSet::new();
         if self.closed && !self.gamma.is_empty() {
-            let eps_of = |s: usize| eps.unwrap_or(self.eps[s]);
-            let largest = (0..self.eps.len()).map(eps_of).fold(0.0, f64::max);
-            let length = self.legs_length(origin, largest);
+            let length = self.legs_length(origin, eps);
             let last = self.gamma.len() - 1;
             for s in 0..self.strip_vertices.len() {
                 let gamma = if keep(s) { self.gamma[last][s] } else { 0.0 };
-                self.add_legs(&mut set, s, gamma, eps_of(s), d, length);
+                let eps = eps.unwrap_or(self.eps[s]);
+                self.add_legs(&mut set, s, gamma, eps, d, length);
             }
         }
         set.finish()
@@ -659,15 +664,8 @@ impl Wake {
             self.add_free_ring(&mut set, k, s, 1.0);
         }
         if self.closed && !self.gamma.is_empty() {
-            let largest = self.eps.iter().copied().fold(0.0, f64::max);
-            self.add_legs(
-                &mut set,
-                s,
-                1.0,
-                self.eps[s],
-                d,
-                self.legs_length(origin, largest),
-            );
+            let length = self.legs_length(origin, None);
+            self.add_legs(&mut set, s, 1.0, self.eps[s], d, length);
         }
         let mut attached = SegmentSet::new();
         if !self.gamma.is_empty() {
