@@ -232,6 +232,17 @@ fn moving_controls(mut inputs: Inputs, k: usize, dt: f64) -> Inputs {
     inputs
 }
 
+/// `inputs` (flown in calm air) flown through the air in the steady wind
+/// `wind_ned` [m/s]: the body-axes ground velocity is the air-relative one plus
+/// the wind.
+fn in_steady_wind(mut inputs: Inputs, wind_ned: [f64; 3]) -> Inputs {
+    let a_v = uvlm::flight::body_to_earth(&inputs.attitude);
+    let v = uvlm::Vec3::from(inputs.velocity) + a_v.transpose() * uvlm::Vec3::from(wind_ned);
+    inputs.velocity = v.into();
+    inputs.wind_ned = wind_ned;
+    inputs
+}
+
 struct Run {
     per_step: Vec<Duration>,
     /// CPU time (all threads) over all steps.
@@ -728,6 +739,32 @@ fn main() {
                 mean_ms(&moving.per_step),
                 mean_ms(&moving.per_step) / mean_ms(&r.per_step),
                 per_step(&moving) / per_step(&r)
+            );
+            // the same flight through the air in a steady wind of (3, 2, 0.5) m/s
+            // north, east, down: the ground velocity is the air-relative one plus
+            // the wind, so the aerodynamics are those of the calm run (Galilean
+            // invariance) and the loads must agree
+            let windy = run(
+                l.clone(),
+                r.sim.settings().clone(),
+                Evaluation::Fast,
+                steps,
+                dt,
+                |_| in_steady_wind(flight(speed, 4.0, n_controls), [3.0, 2.0, 0.5]),
+            );
+            report(
+                &format!("case 5 (transport, FMU defaults, steady wind, {label} wake)"),
+                &windy,
+            );
+            let loads = (r.loads.iter().zip(&windy.loads))
+                .map(|(a, b)| loads_difference(a, b))
+                .fold(0.0, f64::max);
+            println!(
+                "    case5_{label}_wind_ms_per_step = {:.4} (x{:.2} of calm air; CPU x{:.2}; \
+                 loads differ from calm air's by {loads:.1e} relative)",
+                mean_ms(&windy.per_step),
+                mean_ms(&windy.per_step) / mean_ms(&r.per_step),
+                per_step(&windy) / per_step(&r)
             );
         }
     }
