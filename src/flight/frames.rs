@@ -39,11 +39,13 @@ pub fn body_to_earth(attitude: &[f64; 3]) -> Matrix3<f64> {
     )
 }
 
-/// Where the aircraft is: position R0 of the reference point in the earth frame and
-/// the body -> earth rotation.
+/// Where the aircraft is: position R0 of the reference point in a frame with earth
+/// axes (the earth frame, or one that moves against it without turning: the
+/// unsteady simulation's air-mass frame) and the body -> earth rotation; "earth"
+/// in the method names below means that frame.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Placement {
-    /// R0: the reference point in the earth frame.
+    /// R0: the reference point in that frame.
     pub r0: Vec3,
     /// A_V of Eq. 3.9, body -> earth.
     pub a_v: Matrix3<f64>,

@@ -133,10 +133,13 @@ pub fn lattice_mesh(corners: &[[Vec3; 4]], gamma: &[f64], delta_cp: &[f64]) -> R
 /// of a simulation after its last solve, in earth-fixed axes oriented like the
 /// aircraft axes of a level aircraft flying north: x south (aft), y east (right),
 /// z up, i.e. T (north, east, down) with T = diag(-1, 1, -1), so that ParaView shows
-/// the aircraft upright and the wake trailing behind it along +x.
+/// the aircraft upright and the wake trailing behind it along +x (the simulation's
+/// air-mass frame moved back to the earth frame, so a wind carries the wake).
 pub fn snapshot(sim: &Simulation) -> Result<(QuadMesh, QuadMesh)> {
     let placement = sim.placement();
-    let view = |p: &Vec3| g_to_b(&placement.to_earth(p));
+    let origin = sim.air_frame_origin();
+    let earth = |p: &Vec3| g_to_b(&(p + origin));
+    let view = |p: &Vec3| earth(&placement.to_earth(p));
     let panels: Vec<[Vec3; 4]> = sim
         .rings()
         .panel_corners
@@ -149,7 +152,7 @@ pub fn snapshot(sim: &Simulation) -> Result<(QuadMesh, QuadMesh)> {
     let mut gamma = Vec::with_capacity(wake.rings());
     for k in 0..wake.ring_rows() {
         for (s, g) in wake.strengths(k).iter().enumerate() {
-            rings.push(wake.ring(k, s).map(|p| g_to_b(&p)));
+            rings.push(wake.ring(k, s).map(|p| earth(&p)));
             gamma.push(*g);
         }
     }

@@ -1,8 +1,8 @@
 //! The unsteady wake (thesis 3.3.5, Katz & Plotkin ch. 13): rows of vertices in the
-//! earth frame, row 0 attached to the back corners of the wing's trailing-edge
-//! rings, one row of rings per time step; ring (k, s) spans rows k and k+1 behind
-//! strip s and keeps the strength the trailing-edge ring had when it was shed
-//! (Kelvin, Eq. 2.29). Adjacent strips share their wake vertices where their
+//! air-mass frame (earth axes carried by the uniform wind, [`crate::unsteady`]),
+//! row 0 attached to the back corners of the wing's trailing-edge rings, one row of
+//! rings per time step; ring (k, s) spans rows k and k+1 behind strip s and keeps
+//! the strength the trailing-edge ring had when it was shed (Kelvin, Eq. 2.29). Adjacent strips share their wake vertices where their
 //! trailing-edge corners coincide (and move alike), so the sheet has no gaps.
 //!
 //! The attached row (the spanwise edges on vertex row 0) is not free wake: it lies
@@ -70,7 +70,7 @@ pub struct Wake {
     n_vertices: usize,
     /// eps (Eq. 3.26) of each strip's trailing-edge panel: core of its wake rings.
     eps: Vec<f64>,
-    /// Vertex rows, earth frame, newest (attached) first.
+    /// Vertex rows, air-mass frame, newest (attached) first.
     rows: VecDeque<Vec<Vec3>>,
     /// Ring strengths per ring row (between rows k and k+1) and strip.
     gamma: VecDeque<Vec<f64>>,
@@ -253,12 +253,12 @@ impl Wake {
         self.rows.is_empty()
     }
 
-    /// All vertices, row by row (earth frame).
+    /// All vertices, row by row (air-mass frame).
     pub fn vertices(&self) -> Vec<Vec3> {
         self.rows.iter().flatten().copied().collect()
     }
 
-    /// Vertex row `k` (earth frame).
+    /// Vertex row `k` (air-mass frame).
     pub fn row(&self, k: usize) -> &[Vec3] {
         &self.rows[k]
     }
@@ -295,7 +295,7 @@ impl Wake {
 
     /// The evaluation rates of the multi-rate convection for this step: no row
     /// slower than every `max`-th step, and a row whose nearest vertex lies `far`
-    /// or more from `origin` (earth frame, as the rows) at least every second
+    /// or more from `origin` (air-mass frame, as the rows) at least every second
     /// step, merged or not (module doc).
     pub fn rates(&self, max: u32, origin: &Vec3, far: f64) -> Rates {
         let floor = self
@@ -565,7 +565,7 @@ impl Wake {
         self.closed = false;
     }
 
-    /// Corners `[a_k, b_k, b_k+1, a_k+1]` (earth frame) of the ring of ring row `k`
+    /// Corners `[a_k, b_k, b_k+1, a_k+1]` (air-mass frame) of the ring of ring row `k`
     /// behind strip `s` (also used to draw the wake, `vtk`).
     pub fn ring(&self, k: usize, s: usize) -> [Vec3; 4] {
         let [a, b] = self.strip_vertices[s];
@@ -776,8 +776,8 @@ impl Wake {
     /// keyed by the number of the block's rows since the first was shed (of a
     /// merged row, that of its oldest shed row), so a
     /// block keeps its key, and its segments while the wake does not move (a
-    /// rigid wake without wind), as the wake ages: only the newest block (which
-    /// takes the new row) and the oldest (whose last row is dropped at
+    /// rigid wake, which stands still in the air-mass frame), as the wake ages:
+    /// only the newest block (which takes the new row) and the oldest (whose last row is dropped at
     /// max_wake_rows) change from one step to the next. Together the blocks hold
     /// the segments of [`Wake::field`].
     pub fn blocks(&self, rows_per_block: usize) -> Vec<(u64, Field)> {

@@ -184,14 +184,24 @@ fn check_deformation(lattice: &Lattice, d: &Deformation) -> Result<()> {
 ///    evaluated every few steps, of the rows beyond a span every second step, and
 ///    held in between, [`CONVECTION_MAX_RATE`], [`CONVECTION_SLOW_SPANS`]);
 ///    the air mass, and the gust frozen in it, drifts with `wind_n/e/d`;
-/// 2. move the aircraft, R0 += A_V V dt (Eq. 3.8, 3.9), attitude from the inputs;
+/// 2. move the aircraft, R0 += (A_V V - w) dt (Eq. 3.8, 3.9, w the uniform wind:
+///    positions are held in the air-mass frame, below), attitude from the inputs;
 /// 3. attach a new wake row at the trailing-edge rings' back corners; the new ring
 ///    row carries the trailing-edge strengths of t_n (Kelvin); drop rows beyond
 ///    `max_wake_rows`;
 /// 4. solve at t_{n+1} with the wake inwash, rates, control-surface rotation,
 ///    deformation velocities, turbulence and the discrete gust at each collocation
-///    point's earth-frame position in the right-hand side (Eq. 3.10, 3.11, 3.14);
+///    point's position in the right-hand side (Eq. 3.10, 3.11, 3.14);
 /// 5. loads with the dSigma/dt term (Eq. 3.17, 3.18).
+///
+/// Positions (the aircraft's placement, the wake) are held in the air-mass frame:
+/// earth axes whose origin the uniform wind (`wind_n/e/d` and the turbulence
+/// velocity) carries along from the earth frame's at `initialize`; the earth-frame
+/// position is the held one plus [`Simulation::air_frame_origin`]. The physics does
+/// not depend on the frame (Galilean invariance: the wind enters the kinematics as
+/// the air's velocity relative to the aircraft); the frame is chosen so that a rigid
+/// wake, which the uniform wind carries, stands still in it in any such wind,
+/// turbulence included, and keeps its treecodes from step to step ([`Wake::blocks`]).
 ///
 /// The trailing-edge ring of each step reaches K v dt behind the trailing edge
 /// (Eq. 3.7), v the kinematic air velocity at each trailing-edge vertex (the air
@@ -227,9 +237,16 @@ pub struct Simulation {
     #[serde(default)]
     gust_field: Option<GustField>,
     /// How far the air mass, and the gust frozen in it, has drifted with
-    /// `wind_n/e/d` since `initialize` [m, earth frame].
+    /// `wind_n/e/d` since `initialize` [m, earth axes].
     #[serde(default)]
     air_drift: Vec3,
+    /// The earth-frame position of the air-mass frame's origin, in which positions
+    /// are held (struct doc): how far the uniform wind, turbulence included, has
+    /// carried the air since `initialize` [m]. (A state saved without it held its
+    /// positions in the earth frame, which is the air-mass frame with its origin
+    /// there at that moment.)
+    #[serde(default)]
+    air_frame_origin: Vec3,
     /// Trailing-edge ring extension (G) of each strip's corners `[a, b]`, K v dt
     /// of the last step (empty: closed at the trailing edge, before the first step).
     #[serde(default)]
@@ -254,9 +271,9 @@ pub struct Simulation {
     wake_forest: Option<Arc<Forest>>,
     /// The trees of the wake's blocks of rows ([`Wake::blocks`]) by key, with the
     /// segments each was built from: a block whose segments are bitwise the same
-    /// next time keeps its tree (a rigid wake without wind), so every tree is a
-    /// function of its segments alone and the results do not depend on this
-    /// cache. Not serialised.
+    /// next time keeps its tree (a rigid wake, which stands still in the air-mass
+    /// frame in any uniform wind), so every tree is a function of its segments
+    /// alone and the results do not depend on this cache. Not serialised.
     #[serde(skip)]
     wake_blocks: Vec<(BlockKey, Arc<Field>, Arc<Tree>)>,
     /// What depends on the lattice alone ([`LatticeParts`]), made once; not
@@ -582,6 +599,7 @@ impl Simulation {
             stretch: Stretch::NONE,
             gust_field: None,
             air_drift: Vec3::zeros(),
+            air_frame_origin: Vec3::zeros(),
             rings: Some(probe),
             ring_deflections: vec![0.0; n],
             lu_deflections: None,
@@ -653,6 +671,7 @@ impl Simulation {
         self.time = 0.0;
         self.placement.r0 = Vec3::zeros();
         self.placement.a_v = body_to_earth(&self.inputs.attitude);
+        self.air_frame_origin = Vec3::zeros();
         self.place_gust();
         self.te_offsets = Vec::new();
         self.wake.clear();
@@ -691,10 +710,7 @@ impl Simulation {
         let dt = NOMINAL_STEP;
         let mut next = self.clone();
         next.cache = None;
-        let a_v = body_to_earth(&next.inputs.attitude);
-        next.placement.r0 += a_v * Vec3::from(next.inputs.velocity) * dt;
-        next.placement.a_v = a_v;
-        next.time += dt;
+        next.fly(dt);
         let delta_dot: Vec<f64> = (next.inputs.deflections.iter().zip(&next.deflections))
             .map(|(a, b)| (a - b) / dt)
             .collect();
@@ -843,13 +859,21 @@ impl Simulation {
             .as_ref()
             .expect("rings are built by new/initialize")
     }
-    /// The wake (earth frame).
+    /// The wake, its vertices in the air-mass frame (struct doc: earth-frame
+    /// positions are these plus [`Simulation::air_frame_origin`]).
     pub fn wake(&self) -> &Wake {
         &self.wake
     }
-    /// Position and attitude of the aircraft in the earth frame.
+    /// Position (in the air-mass frame, like the wake's) and attitude of the
+    /// aircraft.
     pub fn placement(&self) -> &Placement {
         &self.placement
+    }
+    /// The earth-frame position of the origin of the air-mass frame, in which the
+    /// placement and the wake are held (struct doc): zero at `initialize`, then
+    /// carried by the uniform wind [m].
+    pub fn air_frame_origin(&self) -> Vec3 {
+        self.air_frame_origin
     }
     /// Simulated time [s] since `initialize`.
     pub fn time(&self) -> f64 {
@@ -966,6 +990,7 @@ impl Simulation {
             return bad("time, position, attitude or trailing-edge offsets".into());
         }
         if !(self.air_drift.iter().all(|x| x.is_finite())
+            && self.air_frame_origin.iter().all(|x| x.is_finite())
             && self
                 .gust_field
                 .as_ref()
@@ -1124,11 +1149,7 @@ impl Simulation {
             }
             return Err(e);
         }
-        let a_v = body_to_earth(&self.inputs.attitude);
-        self.placement.r0 += a_v * Vec3::from(self.inputs.velocity) * dt;
-        self.placement.a_v = a_v;
-        self.air_drift += Vec3::from(self.inputs.wind_ned) * dt;
-        self.time += dt;
+        self.fly(dt);
         self.deflections = self.inputs.deflections.clone();
         self.wake.clear();
         self.wake_forest = None;
@@ -1183,6 +1204,19 @@ impl Simulation {
         loads
     }
 
+    /// Moves time, the aircraft (R0 += (A_V V - w) dt in the air-mass frame, w
+    /// the uniform wind; attitude from the inputs), the air mass (`wind_n/e/d`)
+    /// and the air-mass frame (w) over a step `dt` at the current inputs.
+    fn fly(&mut self, dt: f64) {
+        let a_v = body_to_earth(&self.inputs.attitude);
+        let wind = uniform_wind(&self.inputs);
+        self.placement.r0 += (a_v * Vec3::from(self.inputs.velocity) - wind) * dt;
+        self.placement.a_v = a_v;
+        self.air_drift += Vec3::from(self.inputs.wind_ned) * dt;
+        self.air_frame_origin += wind * dt;
+        self.time += dt;
+    }
+
     fn advance(&mut self, dt: f64) -> Result<()> {
         let flight = FlightCondition::of(&self.inputs)?;
         let air = self.air(&flight);
@@ -1206,22 +1240,20 @@ impl Simulation {
             self.wake.shed(row, Vec::new(), 0, 0.0);
         }
         self.timings.influence += clock.elapsed();
-        // 1. convect the wake with the velocities at t_n
+        // 1. convect the free wake with the velocities at t_n (a rigid wake stands
+        // still in the air-mass frame)
         let clock = Instant::now();
         if self.settings.free_wake {
             self.refresh_wake_forest();
+            let v = self.wake_velocities(&flight)?;
+            self.wake.convect(&v, dt);
         }
-        let v = self.wake_velocities(&flight)?;
-        self.wake.convect(&v, dt);
+        // the last inwash's trees are of the wake before this step's shedding
         self.wake_forest = None;
-        self.air_drift += Vec3::from(self.inputs.wind_ned) * dt;
         self.timings.wake_convection += clock.elapsed();
         let clock = Instant::now();
-        // 2. move the aircraft
-        let a_v = body_to_earth(&self.inputs.attitude);
-        self.placement.r0 += a_v * Vec3::from(self.inputs.velocity) * dt;
-        self.placement.a_v = a_v;
-        self.time += dt;
+        // 2. move the aircraft, the air mass and the air-mass frame
+        self.fly(dt);
         // geometry at t_{n+1}: deflections, deformation and this step's
         // trailing-edge rings (Eq. 3.7)
         let delta_dot: Vec<f64> = self
@@ -1327,7 +1359,7 @@ impl Simulation {
             .collect()
     }
 
-    /// Unit direction (earth frame) in which the free stream carries the air past
+    /// Unit direction (earth axes) in which the free stream carries the air past
     /// the aircraft: the uniform wind minus the aircraft's velocity.
     fn free_stream_earth(&self) -> Vec3 {
         let v = uniform_wind(&self.inputs) - self.placement.a_v * Vec3::from(self.inputs.velocity);
@@ -1342,17 +1374,16 @@ impl Simulation {
         let path = self.placement.a_v * Vec3::from(self.inputs.velocity)
             - Vec3::from(self.inputs.wind_ned);
         self.air_drift = Vec3::zeros();
-        self.gust_field =
-            self.settings
-                .gust
-                .field(&self.placement.r0, &self.inputs.attitude, &path);
+        let r0 = self.placement.r0 + self.air_frame_origin;
+        self.gust_field = self.settings.gust.field(&r0, &self.inputs.attitude, &path);
     }
 
-    /// The discrete gust's wind [m/s, earth frame] at the earth-frame point `p` now.
+    /// The discrete gust's wind [m/s, earth axes] at the point `p` (air-mass
+    /// frame) now.
     fn gust_at(&self, p: &Vec3) -> Vec3 {
-        self.gust_field
-            .as_ref()
-            .map_or_else(Vec3::zeros, |g| g.velocity(p, &self.air_drift))
+        self.gust_field.as_ref().map_or_else(Vec3::zeros, |g| {
+            g.velocity(&(p + self.air_frame_origin), &self.air_drift)
+        })
     }
 
     /// Steady start: a closed wake of uniform strength (rows of
@@ -1661,7 +1692,7 @@ impl Simulation {
     }
 
     /// Back corners of the trailing-edge rings' near wakes, as a wake vertex row
-    /// (earth frame).
+    /// (air-mass frame).
     fn te_row(&self) -> Vec<Vec3> {
         let rings = self.rings();
         let te: Vec<(Vec3, Vec3)> = (0..rings.te_panel.len())
@@ -1706,7 +1737,7 @@ impl Simulation {
         v
     }
 
-    /// The wake's free segments (earth frame) in the selected evaluation: a treecode
+    /// The wake's free segments (air-mass frame) in the selected evaluation: a treecode
     /// with opening angle `theta` for the coreless wake (k_wake = 0), else the
     /// vectorised sum (the attached row is added where they are evaluated:
     /// [`Self::wake_induced`], [`Self::wake_velocities`]).
@@ -1903,7 +1934,7 @@ impl Simulation {
             .collect()
     }
 
-    /// The closing legs of a closed wake ([`Wake::closure`], earth frame) in the
+    /// The closing legs of a closed wake ([`Wake::closure`], air-mass frame) in the
     /// selected evaluation: a few long segments, outside the treecodes.
     fn closure_sources(&self) -> Sources {
         self.legs_sources(|_| true, None)
@@ -1920,7 +1951,7 @@ impl Simulation {
         }
     }
 
-    /// The wake's attached row (earth frame) in the selected evaluation; it has a
+    /// The wake's attached row (air-mass frame) in the selected evaluation; it has a
     /// segment per strip edge only, so no tree.
     fn attached_sources(&self) -> Sources {
         let attached = self.wake.attached();
@@ -1939,7 +1970,7 @@ impl Simulation {
         }
     }
 
-    /// Velocity (G) induced by the wake (earth frame) at aircraft points `points`
+    /// Velocity (G) induced by the wake (air-mass frame) at aircraft points `points`
     /// (on the surfaces `on`): its free segments and its closing legs
     /// ([`Wake::closure`]) with the wake core k_wake eps, or with the encounter
     /// core of k_encounter ([`Surfaces::encounter_core`]) on a surface other than
@@ -2086,7 +2117,7 @@ impl Simulation {
         Ok(p)
     }
 
-    /// Velocity (earth frame) induced at the wake's `points` by the wing and the
+    /// Velocity (earth axes) induced at the wake's `points` by the wing and the
     /// wake's attached row, both with the wing core k_wing (the attached row by the
     /// rule of the wing segments it cancels). The fast evaluation puts them in one
     /// treecode with that core ([`Tree::with_core`]), its opening angle growing
@@ -2130,25 +2161,19 @@ impl Simulation {
         }
     }
 
-    /// Velocities (earth frame) of the wake vertices at the current time: the
-    /// induced part evaluated at the rows due ([`Wake::due_rows`], every row in
-    /// the direct evaluation), held for the others ([`Wake::hold`]), plus the
-    /// uniform wind and the discrete gust at every vertex.
+    /// Velocities of the free wake's vertices in the air-mass frame (struct doc:
+    /// the uniform wind carries the frame, so it is not among them) at the
+    /// current time: the induced part evaluated at the rows due
+    /// ([`Wake::due_rows`], every row in the direct evaluation), held for the
+    /// others ([`Wake::hold`]), plus the discrete gust at every vertex.
     fn wake_velocities(&mut self, flight: &FlightCondition) -> Result<Vec<Vec3>> {
-        let all = self.wake.vertices();
-        let wind = uniform_wind(&self.inputs);
-        if !self.settings.free_wake {
-            return Ok(vec![wind; all.len()]);
-        }
         let rates = self.convection_rates();
         let due = self.wake.due_rows(&rates);
         let fresh = self.induced_at_wake(&self.wake.vertices_of(&due), flight)?;
         let mut out = self.wake.hold(&due, &fresh, &rates);
-        for v in out.iter_mut() {
-            *v += wind;
-        }
         // free-wake vertices see the discrete gust where they are
         if self.gust_field.is_some() {
+            let all = self.wake.vertices();
             for (v, p) in out.iter_mut().zip(&all) {
                 *v += self.gust_at(p);
             }
@@ -2156,7 +2181,7 @@ impl Simulation {
         Ok(out)
     }
 
-    /// Velocity (earth frame) the wing and the wake induce at the wake's
+    /// Velocity (earth axes) the wing and the wake induce at the wake's
     /// `points`, checked against a blow-up of the free wake.
     fn induced_at_wake(&self, points: &[Vec3], flight: &FlightCondition) -> Result<Vec<Vec3>> {
         let wake = self.wake_sources(THETA_CONVECTION);

@@ -306,11 +306,12 @@ fn turbulence_acts_like_the_body_motion_it_mirrors() {
 fn a_gust_frozen_in_the_air_drifts_with_the_wind() {
     // Flying at 30 m/s through still air into a gust 3 m ahead is flying at 20 m/s
     // over the ground against a 10 m/s headwind into the same gust: both meet the
-    // front after 0.1 s of flight through the air, and the loads agree. Both run
-    // the direct sum: the treecode's clusters and their acceptance follow the
-    // earth-frame positions, which differ between the two runs, and its
-    // approximations (within 1e-4 of the loads, tests/validation/fast_vs_direct.rs)
-    // would then differ by more than the rounding this test resolves.
+    // front after 0.1 s of flight through the air, and the loads agree, in the
+    // direct sum and in the treecode alike (the simulation holds its positions in
+    // the frame the wind carries, so the treecode's clusters are the same in both
+    // runs; were they built on the earth-frame positions, which differ, its
+    // approximations, within 1e-4 of the loads, would differ by more than the
+    // rounding this test resolves).
     let l = crate::common::rectangle(6.0, 4, 8, "halfsine");
     let gust = Gust {
         shape: GustShape::OneMinusCosine,
@@ -319,7 +320,7 @@ fn a_gust_frozen_in_the_air_drifts_with_the_wind() {
         start: 3.0,
         ..Gust::default()
     };
-    let run = |inputs: Inputs| {
+    let run = |inputs: Inputs, evaluation: Evaluation| {
         let mut sim = Simulation::new(
             l.clone(),
             Settings {
@@ -330,27 +331,32 @@ fn a_gust_frozen_in_the_air_drifts_with_the_wind() {
             },
         )
         .unwrap();
-        sim.set_evaluation(Evaluation::Direct);
+        sim.set_evaluation(evaluation);
         sim.set_inputs(&inputs).unwrap();
         sim.initialize().unwrap();
         (0..40)
             .map(|_| sim.step(0.01).unwrap().cl)
             .collect::<Vec<f64>>()
     };
-    let still = run(level_flight(30.0, 0.0, 0));
-    let windy = run(Inputs {
-        wind_ned: [-10.0, 0.0, 0.0],
-        ..level_flight(20.0, 0.0, 0)
-    });
-    let peak = still.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    assert!(peak > 0.1, "the gust lifts: {peak}");
-    let before = still[..8].iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    assert!(before < 1e-9, "no lift before the front: {before}");
-    let e = still
-        .iter()
-        .zip(&windy)
-        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-    assert!(e < 1e-9 * peak, "{e}");
+    for evaluation in [Evaluation::Direct, Evaluation::Fast] {
+        let still = run(level_flight(30.0, 0.0, 0), evaluation);
+        let windy = run(
+            Inputs {
+                wind_ned: [-10.0, 0.0, 0.0],
+                ..level_flight(20.0, 0.0, 0)
+            },
+            evaluation,
+        );
+        let peak = still.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        assert!(peak > 0.1, "the gust lifts: {peak}");
+        let before = still[..8].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        assert!(before < 1e-9, "no lift before the front: {before}");
+        let e = still
+            .iter()
+            .zip(&windy)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(e < 1e-9 * peak, "{evaluation:?}: {e}");
+    }
 }
 
 #[test]
@@ -385,7 +391,10 @@ fn free_wake_vertices_see_the_gust_where_they_are() {
                 [l.force, l.moment].concat()
             })
             .collect();
-        (loads, sim.wake().vertices())
+        // earth-frame positions: the air-mass frame's origin moves with the wind
+        let origin = sim.air_frame_origin();
+        let wake: Vec<uvlm::Vec3> = sim.wake().vertices().iter().map(|p| p + origin).collect();
+        (loads, wake)
     };
     let base = level_flight(30.0, 4f64.to_radians(), 0);
     // flying north, the right wing is east: the gust blows towards the east

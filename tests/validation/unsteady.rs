@@ -603,13 +603,67 @@ fn flying_through_still_air_equals_standing_in_the_wind() {
         for _ in 0..15 {
             let (la, lb) = (a.step(0.01).unwrap(), b.step(0.01).unwrap());
             for i in 0..3 {
+                // to rounding: the positions held in the frame the wind carries
+                // are the same in both runs, so the treecodes' clusters are too
                 assert!(
-                    (la.force[i] - lb.force[i]).abs() < 1e-8 * la.force[2].abs(),
+                    (la.force[i] - lb.force[i]).abs() < 1e-11 * la.force[2].abs(),
                     "{la:?} vs {lb:?}"
                 );
-                assert!((la.moment[i] - lb.moment[i]).abs() < 1e-8 * la.force[2].abs());
+                assert!((la.moment[i] - lb.moment[i]).abs() < 1e-11 * la.force[2].abs());
             }
             assert!((la.alpha - lb.alpha).abs() < 1e-12 && (la.beta - lb.beta).abs() < 1e-12);
+        }
+    }
+}
+
+#[test]
+fn the_uniform_wind_carries_a_rigid_wake() {
+    // A rigid wake is frozen in the air (Eq. 3.23 without induced velocity): over
+    // a step each of its vertices moves with the uniform wind, wind_n/e/d plus the
+    // turbulence velocity turned to the earth frame, whatever the wind does from
+    // step to step. The simulation holds it in the frame the wind carries, where
+    // it stands still (bit for bit, so its treecodes are kept); in the earth
+    // frame (held position plus the frame's origin) it moves by w dt.
+    let l = rectangle(4.0, 3, 5, false);
+    let mut sim = Simulation::new(
+        l,
+        Settings {
+            free_wake: false,
+            max_wake_rows: 12,
+            ..Settings::default()
+        },
+    )
+    .unwrap();
+    let mut inputs = level_flight(30.0, 4f64.to_radians(), 0);
+    sim.set_inputs(&inputs).unwrap();
+    sim.initialize().unwrap();
+    let dt = 0.01;
+    for k in 0..20 {
+        let t = k as f64 * dt;
+        inputs.wind_ned = [3.0 * (5.0 * t).sin(), 2.0, -1.0 + 0.5 * (3.0 * t).cos()];
+        inputs.gust_velocity = [0.4 * (7.0 * t).sin(), -0.3, 0.2 * (11.0 * t).cos()];
+        sim.set_inputs(&inputs).unwrap();
+        let rows = sim.wake().ring_rows();
+        let held: Vec<Vec<uvlm::Vec3>> = (0..=rows).map(|r| sim.wake().row(r).to_vec()).collect();
+        let origin = sim.air_frame_origin();
+        sim.step(dt).unwrap();
+        let w = uvlm::flight::uniform_wind(&inputs);
+        let moved = sim.air_frame_origin() - origin;
+        assert!(
+            (moved - w * dt).norm() < 1e-15 * w.norm(),
+            "{moved} against {}",
+            w * dt
+        );
+        // the vertex rows shed before this step are the next step's rows 1.. (the
+        // trailing-edge row 0 is new), but for the oldest, dropped
+        let kept = held.len().min(sim.wake().ring_rows());
+        assert!(kept >= 12, "{kept} rows kept");
+        for (r, row) in held.iter().enumerate().take(kept) {
+            assert_eq!(
+                sim.wake().row(r + 1),
+                &row[..],
+                "row {r} moved in the air at step {k}"
+            );
         }
     }
 }
