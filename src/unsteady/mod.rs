@@ -476,23 +476,18 @@ const THETA_WING_AT_WAKE: f64 = 0.25;
 /// up to this.
 const THETA_WING_AT_WAKE_MAX: f64 = 0.4;
 /// Coarsening of the old wake in the fast evaluation ([`Wake::coarsen`]): ring
-/// rows of weight w beyond s w reference spans from the aircraft are merged in
-/// pairs, up to COARSEN_MAX_WEIGHT shed rows per ring row, s =
-/// COARSEN_SPANS_FREE for a free wake and COARSEN_SPANS_RIGID for a rigid one.
-/// Alone it moves the loads by 5e-5 (free wake) and 6e-6 (rigid) from the full
-/// wake over 150 steps with moving controls at s = 2, less at 3; a free wake's
-/// merged rows lose the detail of its roll-up, a rigid wake's only the strengths'
-/// variation between neighbours, so the rigid wake merges from 2 spans. Its cost
-/// measured with the other approximations (tests/validation/fast_vs_direct.rs,
-/// 150 steps, rigid wake, against the full direct run; s = 3 / 2 / 1.5): the
-/// small wing 1.06e-5 / 1.41e-5 / 5.32e-5 of the loads, the transport (100 rows
-/// at the FMU's defaults, a probe) 2.85e-5 / 3.14e-5 / 3.07e-5; its gain, the
-/// transport's rigid step 12.0-12.9 / 11.3 / 10.2-11.0 ms (`bench --cases 5
-/// --wakes rigid`), whose wake then holds 28 ring rows of 100 instead of 36 (the
-/// free wake 36). A steady start's laid wake is straight and of uniform strength,
+/// rows of weight w beyond COARSEN_SPANS w reference spans from the aircraft are
+/// merged in pairs, up to COARSEN_MAX_WEIGHT shed rows per ring row. On the
+/// transport (100 rows of 0.4 m, 20 spans) it holds 28 ring rows instead of 100.
+/// Its cost, measured with the other approximations against the full direct run
+/// (tests/validation/fast_vs_direct.rs, 150 steps, moving controls; free / rigid
+/// wake; at 3 spans -> 2): the small wing 1.53e-5 -> 1.27e-5 / 1.06e-5 ->
+/// 1.41e-5 of the loads, its bang-bang controls 2.79e-5 -> 3.51e-5, the transport
+/// at the FMU's defaults (a probe, not kept: the direct run takes minutes)
+/// 3.25e-5 -> 2.82e-5 / 2.85e-5 -> 3.14e-5; at 1.5 spans the small wing's rigid
+/// wake 5.32e-5. A steady start's laid wake is straight and of uniform strength,
 /// so merging it changes nothing but rounding.
-const COARSEN_SPANS_FREE: f64 = 3.0;
-const COARSEN_SPANS_RIGID: f64 = 2.0;
+const COARSEN_SPANS: f64 = 2.0;
 const COARSEN_MAX_WEIGHT: u32 = 16;
 /// Multi-rate convection of the free wake in the fast evaluation
 /// ([`Wake::due_rows`]): a vertex row between merged ring rows of weight w has
@@ -1456,17 +1451,11 @@ impl Simulation {
         Ok(())
     }
 
-    /// Coarsens the old wake in the fast evaluation ([`COARSEN_SPANS_FREE`],
-    /// [`COARSEN_SPANS_RIGID`]); the
+    /// Coarsens the old wake in the fast evaluation ([`COARSEN_SPANS`]); the
     /// direct evaluation, the reference, keeps every shed row.
     fn coarsen_wake(&mut self) {
         if self.evaluation == Evaluation::Fast {
-            let spans = if self.settings.free_wake {
-                COARSEN_SPANS_FREE
-            } else {
-                COARSEN_SPANS_RIGID
-            };
-            let reach = spans * self.lattice.reference.span;
+            let reach = COARSEN_SPANS * self.lattice.reference.span;
             let max = COARSEN_MAX_WEIGHT;
             self.wake.coarsen(&self.placement.r0, reach, max);
         }

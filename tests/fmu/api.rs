@@ -782,11 +782,11 @@ fn paraview_files_are_written_every_vtk_every_steps() {
 }
 
 /// The FMU at its nominal speed and the default step of 0.01 s sheds exactly one
-/// wake row per doStep; a doStep of 0.1 s (a 4 m row at 40 m/s) is divided into
+/// wake row per doStep; a doStep of 0.05 s (a 2 m row at 40 m/s) is divided into
 /// the fewest sub-steps of at most `max_row_length` (0.5 m), one row each. With constant
 /// inputs the loads stay those of the steady solver (reference) within 0.5 %.
 /// The rows are counted (`wake_panels`) on a second slave started impulsively: its
-/// 12 rows (4.8 m) stay within the 3 spans (6.1 m) beyond which the fast
+/// 8 rows (3.2 m) stay within the 2 spans (4.1 m) beyond which the fast
 /// evaluation merges old rows, so each row it sheds adds one ring per strip.
 #[test]
 fn one_wake_row_per_default_step_and_sub_steps_for_long_ones() {
@@ -808,10 +808,10 @@ fn one_wake_row_per_default_step_and_sub_steps_for_long_ones() {
     let mut t = 0.0;
     let mut before = panels(&counted);
     let airspeed = inputs.iter().map(|(_, x)| x * x).sum::<f64>().sqrt();
-    // 0.1 s at 40.1 m/s: 4.01 m, 9 rows of at most 0.5 m
-    let long = (airspeed * 0.1 / Settings::default().max_row_length).ceil() as i32;
-    assert_eq!(long, 9);
-    for (h, rows) in [(0.01, 1), (0.01, 1), (0.01, 1), (0.1, long)] {
+    // 0.05 s at 40.1 m/s: 2.005 m, 5 rows of at most 0.5 m
+    let long = (airspeed * 0.05 / Settings::default().max_row_length).ceil() as i32;
+    assert_eq!(long, 5);
+    for (h, rows) in [(0.01, 1), (0.01, 1), (0.01, 1), (0.05, long)] {
         assert_eq!(s.do_step(t, h), FMI2_OK, "{:?}", s.take_log());
         assert_eq!(counted.do_step(t, h), FMI2_OK, "{:?}", counted.take_log());
         t += h;
