@@ -413,12 +413,13 @@ fn kernel_rate() {
         t.elapsed().as_secs_f64() * 1e9
     };
     // interleaved repetitions, the best of each (the machine is shared)
-    let (mut production, mut ideal) = (0.0f64, 0.0f64);
+    let (mut production, mut ideal, mut ideal_path) = (0.0f64, 0.0f64, "");
     for _ in 0..15 {
         let t = ns(&|| {
             std::hint::black_box(pool.install(|| field.induced(&points, 0.0)));
         });
         production = production.max(pairs / t);
+        // the ideal loop of the path the production kernel takes ([`Isa::detect`])
         #[cfg(target_arch = "x86_64")]
         if std::is_x86_feature_detected!("avx512f") {
             let n = 1 << 20;
@@ -427,6 +428,15 @@ fn kernel_rate() {
                 std::hint::black_box(unsafe { ideal_avx512(n) });
             });
             ideal = ideal.max((n * 8) as f64 / t);
+            ideal_path = "AVX-512";
+        } else if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            let n = 1 << 20;
+            // SAFETY: the processor has AVX2 and FMA (checked above).
+            let t = ns(&|| {
+                std::hint::black_box(unsafe { ideal_avx2(n) });
+            });
+            ideal = ideal.max((n * 4) as f64 / t);
+            ideal_path = "AVX2 and FMA, exact roots and division";
         }
     }
     println!(
@@ -436,7 +446,7 @@ fn kernel_rate() {
     );
     if ideal > 0.0 {
         println!(
-            "    ideal loop of the same arithmetic (AVX-512, registers and L1): {ideal:.3} \
+            "    ideal loop of the same arithmetic ({ideal_path}, registers and L1): {ideal:.3} \
              evaluations/ns; the production kernel runs at {:.0} % of it",
             100.0 * production / ideal
         );
@@ -514,6 +524,72 @@ unsafe fn ideal_avx512(n: usize) -> f64 {
     _mm512_storeu_pd(
         out.as_mut_ptr(),
         _mm512_add_pd(u[0], _mm512_add_pd(u[1], u[2])),
+    );
+    out.iter().sum()
+}
+
+/// `n` groups of 4 segment-target pairs with the arithmetic per pair of the
+/// kernel's AVX2 path (`Field::lanes_generic` compiled for AVX2 and FMA: both
+/// end points seen from the targets, exact square roots and division, the sums
+/// of products fused, the cut-off masks, the sums), the segments cycling through
+/// 8 held in L1.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn ideal_avx2(n: usize) -> f64 {
+    use std::arch::x86_64::*;
+    let seg: Vec<[f64; 7]> = (0..8)
+        .map(|j| {
+            let j = j as f64;
+            [j, 0.1 * j, 0.0, j + 0.4, 0.1 * j + 0.02, 0.01, 0.07]
+        })
+        .collect();
+    let px = _mm256_setr_pd(-1.0, -0.9, -0.8, -0.7);
+    let py = _mm256_set1_pd(0.3);
+    let pz = _mm256_set1_pd(0.1);
+    let cut2 = _mm256_set1_pd(1e-20);
+    let mut u = [_mm256_setzero_pd(); 3];
+    for i in 0..n {
+        let s = &seg[i & 7];
+        let x1 = _mm256_sub_pd(px, _mm256_set1_pd(s[0]));
+        let y1 = _mm256_sub_pd(py, _mm256_set1_pd(s[1]));
+        let z1 = _mm256_sub_pd(pz, _mm256_set1_pd(s[2]));
+        let x2 = _mm256_sub_pd(px, _mm256_set1_pd(s[3]));
+        let y2 = _mm256_sub_pd(py, _mm256_set1_pd(s[4]));
+        let z2 = _mm256_sub_pd(pz, _mm256_set1_pd(s[5]));
+        let cx = _mm256_sub_pd(_mm256_mul_pd(y1, z2), _mm256_mul_pd(z1, y2));
+        let cy = _mm256_sub_pd(_mm256_mul_pd(z1, x2), _mm256_mul_pd(x1, z2));
+        let cz = _mm256_sub_pd(_mm256_mul_pd(x1, y2), _mm256_mul_pd(y1, x2));
+        let c2 = _mm256_fmadd_pd(cz, cz, _mm256_fmadd_pd(cy, cy, _mm256_mul_pd(cx, cx)));
+        let q1 = _mm256_fmadd_pd(z1, z1, _mm256_fmadd_pd(y1, y1, _mm256_mul_pd(x1, x1)));
+        let q2 = _mm256_fmadd_pd(z2, z2, _mm256_fmadd_pd(y2, y2, _mm256_mul_pd(x2, x2)));
+        let (n1, n2) = (_mm256_sqrt_pd(q1), _mm256_sqrt_pd(q2));
+        let (rx, ry, rz) = (
+            _mm256_set1_pd(s[3] - s[0]),
+            _mm256_set1_pd(s[4] - s[1]),
+            _mm256_set1_pd(s[5] - s[2]),
+        );
+        let t1 = _mm256_fmadd_pd(rz, z1, _mm256_fmadd_pd(ry, y1, _mm256_mul_pd(rx, x1)));
+        let t2 = _mm256_fmadd_pd(rz, z2, _mm256_fmadd_pd(ry, y2, _mm256_mul_pd(rx, x2)));
+        let t = _mm256_sub_pd(_mm256_mul_pd(t1, n2), _mm256_mul_pd(t2, n1));
+        let den = _mm256_mul_pd(_mm256_mul_pd(n1, n2), c2);
+        let g = _mm256_div_pd(_mm256_mul_pd(_mm256_set1_pd(s[6]), t), den);
+        let cut_cross = _mm256_set1_pd(1e-20 * 0.16);
+        let valid = _mm256_and_pd(
+            _mm256_and_pd(
+                _mm256_cmp_pd::<_CMP_GE_OQ>(q1, cut2),
+                _mm256_cmp_pd::<_CMP_GE_OQ>(q2, cut2),
+            ),
+            _mm256_cmp_pd::<_CMP_GE_OQ>(c2, cut_cross),
+        );
+        let g = _mm256_and_pd(valid, g);
+        u[0] = _mm256_fmadd_pd(cx, g, u[0]);
+        u[1] = _mm256_fmadd_pd(cy, g, u[1]);
+        u[2] = _mm256_fmadd_pd(cz, g, u[2]);
+    }
+    let mut out = [0.0; 4];
+    _mm256_storeu_pd(
+        out.as_mut_ptr(),
+        _mm256_add_pd(u[0], _mm256_add_pd(u[1], u[2])),
     );
     out.iter().sum()
 }
