@@ -273,7 +273,11 @@ fn flapped_wing_steady_start_stays_trimmed() {
     // rigid wake keeps it (the same 1e-4 as a flat wing, tests/validation/
     // stepping.rs), symmetric for a symmetric deflection. The free wake rolls up
     // at the flap's side edges: the first step after the start moves CL by about
-    // -0.5 % whatever its length, the next ones settle within 0.1 %.
+    // -0.5 % whatever its length, the next ones settle within 0.1 %. The rolling
+    // moment stays within 2e-7 of CL: the fast evaluation's clusters are not
+    // mirror images, so its approximations (within 1e-4 of the loads) leave a
+    // trace of asymmetry (the free wake's up to 1.5e-7 of CL with the old rows
+    // merged from 2 spans, 8e-8 from 3); a wrong side would leave 1e-3.
     use uvlm::unsteady::{Settings, Simulation};
     let l = flapped_wing();
     let mut inputs = level_flight(10.0, 2f64.to_radians(), 1);
@@ -325,7 +329,7 @@ fn flapped_wing_steady_start_stays_trimmed() {
                 l.cm,
                 steady.cm
             );
-            assert!(l.cl_roll.abs() < 1e-7 * steady.cl, "Cl {}", l.cl_roll);
+            assert!(l.cl_roll.abs() < 2e-7 * steady.cl, "Cl {}", l.cl_roll);
         }
     }
 }

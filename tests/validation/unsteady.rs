@@ -338,7 +338,10 @@ fn steady_start_has_no_spike() {
                 "free {free_wake}: {cl} vs {steady}"
             );
         }
-        assert_eq!(sim.wake_panels(), 60 * 16);
+        // max_wake_rows holds the shed rows (the fast evaluation merges those
+        // beyond 2 spans, so fewer rings)
+        assert_eq!(sim.wake().shed_rows(), 60);
+        assert!(sim.wake_panels() < 60 * 16);
     }
 }
 
