@@ -1090,7 +1090,9 @@ pub(crate) fn distinct(points: &[Vec3]) -> (Vec<Vec3>, Vec<usize>) {
 /// wake, evaluated with core `k * eps`, or, with an `encounter` (the surfaces and
 /// a core factor), with the encounter core of `k_other`
 /// ([`Surfaces::encounter_core`]) at the collocation points of the surfaces other
-/// than the strip's own (3.3.6).
+/// than the strip's own (3.3.6). Summed by the vectorised kernel
+/// ([`kernel::Field::induced`]) in both evaluations: the columns are made once,
+/// at a steady start.
 pub fn add_wake_columns(
     m: &mut DMatrix<f64>,
     rings: &Rings,
@@ -1102,6 +1104,7 @@ pub fn add_wake_columns(
         .par_iter()
         .enumerate()
         .map(|(s, segs)| {
+            let field = kernel::Field::from_segments(segs, |p| *p);
             let v = match encounter {
                 Some((surfaces, k_other)) => surfaces.split_induced(
                     &rings.colloc,
@@ -1109,14 +1112,15 @@ pub fn add_wake_columns(
                     surfaces.of_strip[s],
                     |p, own| {
                         if own {
-                            kernel::induced(p, segs, k)
+                            field.induced(p, k)
                         } else {
-                            let segs = segs.with_eps(surfaces.eps[surfaces.of_strip[s]]);
-                            Surfaces::encounter_core(k_other, |k| kernel::induced(p, &segs, k))
+                            let mut field = field.clone();
+                            field.set_eps(surfaces.eps[surfaces.of_strip[s]]);
+                            Surfaces::encounter_core(k_other, |k| field.induced(p, k))
                         }
                     },
                 ),
-                None => kernel::induced(&rings.colloc, segs, k),
+                None => field.induced(&rings.colloc, k),
             };
             v.iter().zip(&rings.normal).map(|(v, n)| v.dot(n)).collect()
         })
