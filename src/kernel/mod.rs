@@ -164,13 +164,6 @@ impl Segments {
         Segments { vertices, edges }
     }
 
-    /// The same segments with the core length `eps` each.
-    pub fn with_eps(&self, eps: f64) -> Segments {
-        let mut out = self.clone();
-        out.edges.iter_mut().for_each(|e| e.eps = eps);
-        out
-    }
-
     pub fn len(&self) -> usize {
         self.edges.len()
     }
