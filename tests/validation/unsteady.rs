@@ -650,7 +650,10 @@ fn the_uniform_wind_carries_a_rigid_wake() {
         let held: Vec<Vec<uvlm::Vec3>> = (0..=rows).map(|r| sim.wake().row(r).to_vec()).collect();
         let origin = sim.air_frame_origin();
         sim.step(dt).unwrap();
-        let w = uvlm::flight::uniform_wind(&inputs);
+        // the uniform wind: wind_n/e/d plus the turbulence velocity (body axes)
+        // turned to the earth frame by A_V (Eq. 3.9)
+        let a_v = uvlm::flight::body_to_earth(&inputs.attitude);
+        let w = uvlm::Vec3::from(inputs.wind_ned) + a_v * uvlm::Vec3::from(inputs.gust_velocity);
         let moved = sim.air_frame_origin() - origin;
         assert!(
             (moved - w * dt).norm() < 1e-15 * w.norm(),
