@@ -892,10 +892,7 @@ pub fn update_matrix(m: &mut DMatrix<f64>, old: &Rings, new: &Rings) {
 /// the matrix and sums the rest directly (cheaper than updating the matrix:
 /// measured in docs/performance.md). Bitwise-equal points (the shared side-segment
 /// midpoints of adjacent rings) share one row. Row of point k: its x, y and z
-/// velocity per unit strength of rings 0..n, contiguous, in single precision
-/// (summed in double): the product is bound by memory bandwidth (6.5 instead of
-/// 13 MB a step on the transport), and each coefficient's rounding, 2^-24 of it,
-/// costs at most 6e-8 of the sum of the terms' magnitudes.
+/// velocity per unit strength of rings 0..n, contiguous.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PointInfluence {
     /// The rings the coefficients are of.
@@ -906,7 +903,7 @@ pub struct PointInfluence {
     slot: Vec<usize>,
     /// Surface of each requested point (empty without encounter core).
     on: Vec<usize>,
-    w: Vec<f32>,
+    w: Vec<f64>,
 }
 
 impl PointInfluence {
@@ -925,9 +922,9 @@ impl PointInfluence {
         let mut w = vec![0.0; 3 * n * unique.len()];
         for (v, row) in v.iter().zip(w.chunks_exact_mut((3 * n).max(1))) {
             for (j, v) in v.iter().enumerate() {
-                row[j] = v.x as f32;
-                row[n + j] = v.y as f32;
-                row[2 * n + j] = v.z as f32;
+                row[j] = v.x;
+                row[n + j] = v.y;
+                row[2 * n + j] = v.z;
             }
         }
         PointInfluence {
@@ -974,18 +971,18 @@ impl PointInfluence {
                 });
             }
         }
-        let dot = |row: &[f32]| {
+        let dot = |row: &[f64]| {
             let mut acc = [0.0; 4];
             let (head, tail) = row.split_at(row.len() - row.len() % 4);
             let (gh, gt) = g.split_at(head.len());
             for (r, g) in head.chunks_exact(4).zip(gh.chunks_exact(4)) {
                 for l in 0..4 {
-                    acc[l] += f64::from(r[l]) * g[l];
+                    acc[l] += r[l] * g[l];
                 }
             }
             let mut sum = (acc[0] + acc[1]) + (acc[2] + acc[3]);
             for (r, g) in tail.iter().zip(gt) {
-                sum += f64::from(*r) * g;
+                sum += r * g;
             }
             sum
         };
@@ -1219,8 +1216,7 @@ mod tests {
     /// velocity of the sum over the moved geometry's merged segments (the same
     /// vectorised law, [`kernel::Field`]; the indexed direct sum `kernel::induced`
     /// evaluates it in a different algebraic form and differs by up to 2e-11 of the
-    /// peak velocity at the transport's load points) within the single-precision
-    /// coefficients' rounding: 2^-24 of the sum of the terms' magnitudes per point.
+    /// peak velocity at the transport's load points).
     #[test]
     fn point_influence_with_moved_controls_equals_the_direct_sum() {
         let l = transport();
@@ -1236,25 +1232,12 @@ mod tests {
                 let on = geometry.load_point_surfaces();
                 let want = wing_velocities(geometry, 0..geometry.len(), &gamma, &points, &on);
                 let scale = want.iter().map(|v| v.amax()).fold(0.0, f64::max);
-                let all: Vec<usize> = (0..geometry.len()).collect();
-                let terms = ring_block(geometry, &all, &points, &on);
-                let (mut worst, mut rounding) = (0.0f64, 0.0f64);
-                for ((a, b), terms) in got.iter().zip(&want).zip(&terms) {
-                    let magnitude: f64 = terms
-                        .iter()
-                        .zip(&gamma)
-                        .map(|(w, g)| w.amax() * g.abs())
-                        .sum();
-                    let bound = f64::from(f32::EPSILON) / 2.0 * magnitude + 1e-12 * scale;
-                    let err = (a - b).amax();
-                    assert!(err <= bound, "{err:e} against {bound:e} (peak {scale:e})");
-                    (worst, rounding) = (worst.max(err), rounding.max(bound));
-                }
-                eprintln!(
-                    "largest difference {:.1e} of the peak, bound {:.1e}",
-                    worst / scale,
-                    rounding / scale
-                );
+                let err = got
+                    .iter()
+                    .zip(&want)
+                    .map(|(a, b)| (a - b).amax())
+                    .fold(0.0, f64::max);
+                assert!(err <= 1e-12 * scale, "{err:e} of {scale:e}");
             }
         }
     }

@@ -431,10 +431,7 @@ fn bad_steps_and_inputs_are_clear_errors() {
 fn prescribed_deformation_equals_the_same_motion_as_heave() {
     // A uniform deformation dz = h (Eq. 3.11 velocity term dh/dt) puts every point
     // where the heave motion puts it, with the same surface velocity, so both give the
-    // same forces to round-off (here the lattice is rebuilt and refactored each step)
-    // and to the heave run's single-precision wing influence at the load points
-    // (2^-24 of each coefficient; a deformed lattice sums the wing directly):
-    // 5.3e-8 of the force measured, 2e-7 allowed.
+    // same forces to round-off (here the lattice is rebuilt and refactored each step).
     // alpha = 0: body z is then the earth vertical, the direction of both motions;
     // te_factor = 0: the K V dt extension would differ (V includes dh/dt in heave).
     let (u, dt) = (10.0, 0.005);
@@ -474,7 +471,6 @@ fn prescribed_deformation_equals_the_same_motion_as_heave() {
         }
     };
     let t_g = |v: [f64; 3]| uvlm::Vec3::new(-v[0], v[1], -v[2]);
-    let mut worst = 0.0f64;
     for k in 0..=60 {
         let t = k as f64 * dt;
         a.set_inputs(&motion.inputs(t, 0).unwrap()).unwrap();
@@ -489,14 +485,16 @@ fn prescribed_deformation_equals_the_same_motion_as_heave() {
         // M_deformed = M_heave + (h z) x F
         let f_g = t_g(la.force);
         let m_expected = t_g(la.moment) + uvlm::Vec3::new(0.0, 0.0, h).cross(&f_g);
-        let tol = 2e-7 * f_g.norm();
-        let df = (t_g(lb.force) - f_g).norm();
-        let dm = (t_g(lb.moment) - m_expected).norm();
-        assert!(df < tol, "step {k}: {lb:?} vs {la:?}");
-        assert!(dm < tol, "step {k}: {lb:?} vs {la:?}");
-        worst = worst.max(df.max(dm) / f_g.norm());
+        let tol = 1e-9 * f_g.norm();
+        assert!(
+            (t_g(lb.force) - f_g).norm() < tol,
+            "step {k}: {lb:?} vs {la:?}"
+        );
+        assert!(
+            (t_g(lb.moment) - m_expected).norm() < tol,
+            "step {k}: {lb:?} vs {la:?}"
+        );
     }
-    eprintln!("largest difference {worst:.1e} of the force");
 }
 
 /// Max |CL difference| for t >= 0.05 s and max |CL| of a plate pitching about its
