@@ -376,6 +376,30 @@ const GMRES_MAX_ITERATIONS: usize = 20;
 /// geometry, 8 after an aileron jump of 20 deg and 7-8 while it is held there.
 const GMRES_REFACTOR_ITERATIONS: usize = 6;
 
+/// Relative change of the trailing-edge rings' extension K v dt (Eq. 3.7) below
+/// which a step keeps the rings it has ([`within_rounding`]). A master that forms
+/// its step sizes as differences of its clock's times (libcosim: integer
+/// nanoseconds) passes steps that differ from the nominal one in their last bits
+/// (up to 1.5e-9 of a 0.01 s step at t = 1e5 s); new extensions would rebuild the
+/// rings every step and send every trailing-edge ring through the moved-ring
+/// updates of the matrix, GMRES and the loads (a fifth of the transport's doStep)
+/// for a geometry change of rounding size. Kept, the extension is off by at most
+/// 1e-8 of itself (4e-9 m on the transport), nothing against the 1e-4 of the
+/// loads a numerical shortcut may cost; a change beyond it (a new airspeed, rate
+/// or step size) rebuilds as before.
+const TE_OFFSET_ROUNDING: f64 = 1e-8;
+
+/// Whether the trailing-edge offsets `new` are those of `kept` but for
+/// [`TE_OFFSET_ROUNDING`] (per vertex, relative to the kept offset).
+fn within_rounding(new: &[[Vec3; 2]], kept: &[[Vec3; 2]]) -> bool {
+    new.len() == kept.len()
+        && new
+            .iter()
+            .flatten()
+            .zip(kept.iter().flatten())
+            .all(|(a, b)| (a - b).norm() <= TE_OFFSET_ROUNDING * b.norm())
+}
+
 /// How induced velocities are summed: `Fast` (the default) or `Direct`, the
 /// straightforward sum over every segment kept as the reference the fast path is
 /// checked against (tests, `make bench`). Not part of the state.
@@ -1272,7 +1296,7 @@ impl Simulation {
         let offsets = self.te_offsets_for(&corners, dt, &delta_dot);
         if self.deformation.is_some()
             || self.ring_deflections != self.deflections
-            || offsets != self.te_offsets
+            || !within_rounding(&offsets, &self.te_offsets)
         {
             self.te_offsets = offsets;
             self.build_rings_from(corners, false)?;

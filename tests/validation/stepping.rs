@@ -272,6 +272,49 @@ fn communication_step_does_not_change_the_settled_loads() {
     }
 }
 
+/// A master that forms its step sizes as differences of integer-nanosecond times
+/// (libcosim does) passes steps of 0.01 s off in their last bits (here from
+/// t = 1000 s, up to 1e-11 of the step): the trailing-edge rings (Eq. 3.7) of the
+/// first step are kept, bitwise those of the same run in exact 0.01 s steps after
+/// the same first one, and the loads follow that run to rounding; both wake
+/// models, the transport with its elevator deflected.
+#[test]
+fn steps_off_in_their_last_bits_keep_the_rings() {
+    let lattice = aircraft("transport.toml");
+    let mut inputs = level_flight(40.0, 4f64.to_radians(), lattice.controls.len());
+    inputs.deflections[1] = (-1f64).to_radians();
+    let clock = |k: u64| (100_000 + k) as f64 * 1e7 / 1e9;
+    let ragged: Vec<f64> = (0..30).map(|k| clock(k + 1) - clock(k)).collect();
+    assert!(ragged[1..].iter().filter(|&&h| h != 0.01).count() > 10);
+    for free_wake in [false, true] {
+        let settings = Settings {
+            free_wake,
+            ..Settings::default()
+        };
+        let run = |dts: &[f64]| {
+            let mut sim = Simulation::new(lattice.clone(), settings.clone()).unwrap();
+            sim.set_inputs(&inputs).unwrap();
+            sim.initialize().unwrap();
+            let loads: Vec<Loads> = dts.iter().map(|&dt| sim.step(dt).unwrap()).collect();
+            (sim.rings().clone(), loads)
+        };
+        let uniform: Vec<f64> = std::iter::once(ragged[0]).chain([0.01; 29]).collect();
+        let (rings, exact) = run(&uniform);
+        let (ragged_rings, off) = run(&ragged);
+        assert!(
+            ragged_rings == rings,
+            "free wake {free_wake}: the rings were rebuilt"
+        );
+        let worst = exact
+            .iter()
+            .zip(&off)
+            .map(|(a, b)| rel(b.cl, a.cl).max((b.cm - a.cm).abs() / a.cl.abs()))
+            .fold(0.0, f64::max);
+        println!("free wake {free_wake}: loads differ by at most {worst:.1e} of CL");
+        assert!(worst < 1e-10, "free wake {free_wake}: {worst:e}");
+    }
+}
+
 /// A steady start followed by a step of 1e-5 s and steps of 1/160 s: the free
 /// wake of an AR 6 wing with 60 rows does not blow up (the short step merges into
 /// the next row), and roll-up moves the lift by less than 1 % from the steady one.
